@@ -1,0 +1,44 @@
+"""Writing a rendered frame: the suffix picks PNG (8-bit sRGB) or EXR (linear half floats)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .errors import DermisError
+from .images import write_exr, write_png
+
+OUTPUT_SUFFIXES = (".png", ".exr")
+
+
+def output_encoding(path: str | Path) -> str:
+    """The encoding a renderer must produce for ``path``: ``srgb`` for PNG, ``linear`` for EXR."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".png":
+        return "srgb"
+    if suffix == ".exr":
+        return "linear"
+    raise DermisError(f"{path}: cannot write '{suffix or 'no suffix'}' images; use .png (sRGB) or .exr (linear)")
+
+
+def check_output_path(path: str | Path) -> Path:
+    path = Path(path)
+    output_encoding(path)
+    if path.is_dir():
+        raise DermisError(f"{path}: is a folder; give a file name such as {path / 'head.png'}")
+    if not path.parent.exists():
+        raise DermisError(f"{path}: the folder {path.parent} does not exist; create it first")
+    return path
+
+
+def write_image(path: str | Path, image) -> None:
+    """Write a frame from ``Renderer.render`` (encoding matching the suffix), atomically.
+
+    The background is already composited, so the file is opaque RGB; the array's alpha
+    (coverage) stays available to API users.
+    """
+    path = check_output_path(path)
+    rgb = image[..., :3]
+    if output_encoding(path) == "srgb":
+        write_png(path, rgb)
+    else:
+        write_exr(path, rgb)

@@ -1,0 +1,33 @@
+"""The OpenGL context: headless EGL by default, OpenGL 3.3 core as the floor."""
+
+from __future__ import annotations
+
+import os
+
+from ..errors import DermisError
+
+GL_FLOOR = 330
+
+INSTALL_HINT = (
+    "on Debian/Ubuntu install the EGL and Mesa drivers: sudo apt-get install libegl1 libgl1-mesa-dri"
+)
+
+
+def create_context(backend: str | None = None):
+    """Make a standalone moderngl context, or raise one clear :class:`DermisError`.
+
+    ``backend`` defaults to ``$DERMIS_GL_BACKEND`` or ``egl`` (no display needed).
+    """
+    import moderngl
+
+    backend = backend or os.environ.get("DERMIS_GL_BACKEND", "egl")
+    try:
+        ctx = moderngl.create_standalone_context(backend=backend, require=GL_FLOOR)
+    except Exception as exc:  # glcontext raises plain Exceptions with the loader's message
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise DermisError(f"no OpenGL {GL_FLOOR // 100}.{GL_FLOOR % 100 // 10} context through {backend} ({reason}); {INSTALL_HINT}") from None
+    return ctx
+
+
+def renderer_name(ctx) -> str:
+    return ctx.info.get("GL_RENDERER", "unknown")

@@ -1,0 +1,65 @@
+"""GLSL sources from the package's shader folder, with ``#include`` and variant defines.
+
+A program is made from a small file per stage that includes the term files it
+needs; a technique switch becomes a ``#define``, so each variant compiles once
+and is cached by the renderer.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from importlib import resources
+
+GLSL_VERSION = "#version 330 core"
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$', re.MULTILINE)
+_shader_dir_override: str | None = None
+
+
+def shader_dir():
+    """The folder shader files are read from (the package's, unless overridden for hot reload)."""
+    if _shader_dir_override:
+        from pathlib import Path
+
+        return Path(_shader_dir_override)
+    return resources.files("dermis") / "shaders"
+
+
+@lru_cache(maxsize=None)
+def _read(name: str) -> str:
+    return (shader_dir() / name).read_text()
+
+
+def clear_cache() -> None:
+    _read.cache_clear()
+
+
+def expand(name: str, _seen: tuple[str, ...] = ()) -> str:
+    """The text of ``name`` with every ``#include "file"`` replaced, each file once."""
+    if name in _seen:
+        return ""
+    seen = _seen + (name,)
+    text = _read(name)
+
+    def include(match: re.Match) -> str:
+        nonlocal seen
+        child = match.group(1)
+        if child in seen:
+            return f"// {child} already included"
+        body = expand(child, seen)
+        seen = seen + (child,)
+        return f"// begin {child}\n{body}\n// end {child}"
+
+    return _INCLUDE.sub(include, text)
+
+
+def build(name: str, defines: dict[str, object] | None = None, prelude: str = "") -> str:
+    """Full source: version line, defines, generated declarations, then the expanded file."""
+    lines = [GLSL_VERSION]
+    for key, value in sorted((defines or {}).items()):
+        lines.append(f"#define {key} {value}" if value is not True else f"#define {key}")
+    if prelude:
+        lines.append(prelude)
+    lines.append("#line 1")
+    lines.append(expand(name))
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,110 @@
+"""Camera: the views, automatic framing of a bounding box, and the matrices (numpy, no GL)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DermisError
+
+# Direction from the target to the camera for each named view. Heads face +Z with +Y up
+# (glTF's convention); "left" shows the head's left profile, which faces +X.
+VIEW_DIRECTIONS = {
+    "front": (0.0, 0.0, 1.0),
+    "back": (0.0, 0.0, -1.0),
+    "left": (1.0, 0.0, 0.0),
+    "right": (-1.0, 0.0, 0.0),
+}
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """What a scene says about its camera; unset fields are framed automatically."""
+
+    view: str = "front"
+    fov_y: float = 25.0  # degrees
+    position: tuple[float, float, float] | None = None
+    target: tuple[float, float, float] | None = None
+    margin: float = 1.08  # >1 leaves space around the framed box
+
+
+@dataclass(frozen=True)
+class Camera:
+    position: np.ndarray
+    target: np.ndarray
+    up: np.ndarray
+    fov_y: float
+    near: float
+    far: float
+
+    def view_matrix(self) -> np.ndarray:
+        return look_at(self.position, self.target, self.up)
+
+    def projection_matrix(self, aspect: float) -> np.ndarray:
+        return perspective(self.fov_y, aspect, self.near, self.far)
+
+
+def check_view(view: str) -> str:
+    if view not in VIEW_DIRECTIONS:
+        raise DermisError(f"unknown view '{view}'; choose one of {', '.join(VIEW_DIRECTIONS)}")
+    return view
+
+
+def look_at(eye, target, up) -> np.ndarray:
+    eye, target, up = (np.asarray(v, np.float64) for v in (eye, target, up))
+    f = target - eye
+    f /= np.linalg.norm(f)
+    s = np.cross(f, up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.identity(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    f = 1.0 / math.tan(math.radians(fov_y_deg) / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0], m[1, 1] = f / aspect, f
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.ndarray:
+    m = np.identity(4)
+    m[0, 0], m[1, 1] = 1.0 / half_w, 1.0 / half_h
+    m[2, 2] = -2.0 / (far - near)
+    m[2, 3] = -(far + near) / (far - near)
+    return m
+
+
+def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -> Camera:
+    """Place the camera so the whole box [lo, hi] fits the image at ``aspect``."""
+    check_view(spec.view)
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    target = np.asarray(spec.target, np.float64) if spec.target is not None else (lo + hi) / 2.0
+    radius = float(np.linalg.norm(hi - lo)) / 2.0 or 1.0
+    if spec.position is not None:
+        position = np.asarray(spec.position, np.float64)
+        up = np.array([0.0, 1.0, 0.0])
+        if np.linalg.norm(np.cross(position - target, up)) < 1e-9:
+            up = np.array([0.0, 0.0, -1.0])
+    else:
+        back = np.asarray(VIEW_DIRECTIONS[spec.view])
+        up = np.array([0.0, 1.0, 0.0])
+        right = np.cross(-back, up)
+        ty = math.tan(math.radians(spec.fov_y) / 2.0)
+        tx = ty * aspect
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) - target
+        # distance at which each corner's projection just fits, in the camera's own axes
+        along = corners @ back
+        need = np.maximum(np.abs(corners @ right) / tx, np.abs(corners @ up) / ty) * spec.margin + along
+        position = target + back * float(need.max())
+    distance = float(np.linalg.norm(position - target))
+    near = max(distance - 2.0 * radius, distance * 0.02)
+    return Camera(position, target, up, spec.fov_y, near, distance + 2.0 * radius)

@@ -1,0 +1,53 @@
+"""Lights: directional and point, in world space, plus the named rigs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DermisError
+
+LIGHT_TYPES = ("directional", "point")
+
+
+@dataclass(frozen=True)
+class Light:
+    """A light. ``vector`` is the direction *toward* the light (directional) or its position (point).
+
+    ``intensity`` is the irradiance at normal incidence for a directional light, and the
+    radiant intensity (irradiance at one metre) for a point light, in linear units.
+    """
+
+    type: str
+    vector: tuple[float, float, float]
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    shadows: bool = True
+
+    def __post_init__(self):
+        if self.type not in LIGHT_TYPES:
+            raise DermisError(f"light type '{self.type}' is not one of {', '.join(LIGHT_TYPES)}")
+        if not np.isfinite(self.vector).all() or not np.isfinite(self.color).all() or not np.isfinite(self.intensity):
+            raise DermisError("a light has a NaN or infinite value; check the scene's [[lights]]")
+        if self.type == "directional" and np.linalg.norm(self.vector) == 0:
+            raise DermisError("a directional light needs a non-zero direction")
+        if self.intensity < 0 or min(self.color) < 0:
+            raise DermisError("light colour and intensity must not be negative")
+
+
+def _unit(v) -> tuple[float, float, float]:
+    v = np.asarray(v, np.float64)
+    return tuple(float(x) for x in v / np.linalg.norm(v))
+
+
+# Rigs, with the head facing +Z and +Y up. Three-point lighting [Birn 2000], as the paper's indoor
+# example: a warm key above and to the side, a dim cool fill opposite, and a back light for the rim.
+LIGHT_RIGS: dict[str, tuple[Light, ...]] = {
+    "three-point": (
+        Light("directional", _unit((0.65, 0.45, 0.75)), (1.0, 0.93, 0.85), 2.6),
+        Light("directional", _unit((-0.8, 0.05, 0.55)), (0.75, 0.85, 1.0), 0.55, shadows=False),
+        Light("directional", _unit((-0.3, 0.5, -0.85)), (1.0, 0.97, 0.92), 1.4, shadows=False),
+    ),
+    "front": (Light("directional", (0.0, 0.0, 1.0), (1.0, 1.0, 1.0), 2.5),),
+}

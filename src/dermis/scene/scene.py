@@ -1,0 +1,232 @@
+"""A scene: mesh, maps, camera, lights, units. Loaded once, with no GL.
+
+Three ways in, one result: a scene file (TOML), a mesh file plus flags, or
+nothing at all (the embedded procedural head).
+
+Scene file::
+
+    mesh = "head.glb"                 # relative to this file
+    uv_origin = "bottom-left"         # where v = 0 lies in the images: top-left (glTF) | bottom-left (OBJ, OpenGL)
+    units_per_meter = 19.86           # mesh units in one metre
+    [maps]
+    color = "Map-COL.jpg"                                  # colour space: the kind's default
+    specular = { path = "Map-SPEC.jpg", color_space = "srgb" }
+    [camera]
+    view = "front"                    # front | left | right | back
+    fov = 25                          # vertical, degrees
+    [[lights]]
+    type = "directional"              # or "point" with position = [x, y, z]
+    direction = [1, 1, 1]             # toward the light
+    color = [1, 0.95, 0.9]
+    intensity = 2.5
+    [params]
+    specular_power = 40
+    [techniques]
+    specular = false
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from ..errors import DermisError
+from ..params import ParamError, Params
+from .camera import CameraSpec, check_view
+from .lights import LIGHT_RIGS, Light
+from .loaders import check_uv_origin, load_mesh
+from .maps import MapImage, check_color_space, load_map, map_kind
+from .mesh import Mesh
+
+SCENE_SUFFIXES = {".toml"}
+
+
+@dataclass
+class Scene:
+    mesh: Mesh
+    maps: dict[str, MapImage]
+    camera: CameraSpec = field(default_factory=CameraSpec)
+    lights: tuple[Light, ...] = LIGHT_RIGS["three-point"]
+    units_per_meter: float = 1.0
+    params: Params = field(default_factory=Params)
+    source: str = "default head"
+    notices: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class MapRequest:
+    """A map asked for by the user: ``--map KIND[@SPACE]=PATH`` or a scene file's [maps] entry."""
+
+    kind: str
+    path: Path
+    color_space: str | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> "MapRequest":
+        if "=" not in text:
+            raise DermisError(f"--map '{text}': write it as KIND=PATH or KIND@srgb=PATH, for example color=albedo.png")
+        key, path = text.split("=", 1)
+        kind, _, space = key.partition("@")
+        map_kind(kind.strip(), "map kind in --map")
+        return cls(kind.strip(), Path(path.strip()), check_color_space(space.strip(), f"--map {kind}") if space else None)
+
+
+def _vec3(value, where: str) -> tuple[float, float, float]:
+    try:
+        v = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        v = ()
+    if len(v) != 3:
+        raise DermisError(f"{where}: expected three numbers [x, y, z], got {value!r}")
+    return v
+
+
+def _units(value, where: str) -> float:
+    try:
+        units = float(value)
+    except (TypeError, ValueError):
+        units = float("nan")
+    if not units > 0 or units == float("inf"):
+        raise DermisError(f"{where}: units per metre must be a positive number, got {value!r}")
+    return units
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise DermisError(f"{path}: not a valid scene file ({exc})") from None
+    except OSError as exc:
+        raise DermisError(f"{path}: cannot read the scene file ({exc.strerror})") from None
+
+
+def _parse_lights(entries, where: str) -> tuple[Light, ...]:
+    lights = []
+    for i, entry in enumerate(entries):
+        here = f"{where} [[lights]] #{i + 1}"
+        kind = entry.get("type", "directional")
+        key = "position" if kind == "point" else "direction"
+        if key not in entry:
+            raise DermisError(f"{here}: a {kind} light needs '{key}'")
+        lights.append(
+            Light(
+                kind,
+                _vec3(entry[key], f"{here} {key}"),
+                _vec3(entry.get("color", (1.0, 1.0, 1.0)), f"{here} color"),
+                float(entry.get("intensity", 1.0)),
+                bool(entry.get("shadows", True)),
+            )
+        )
+    return tuple(lights)
+
+
+def _scene_file_settings(path: Path) -> dict:
+    """Turn a scene file into the keyword arguments of :func:`load_scene`."""
+    data = _read_toml(path)
+    base = path.parent
+    where = str(path)
+    known = {"mesh", "uv_origin", "units_per_meter", "maps", "camera", "lights", "params", "techniques"}
+    unknown = set(data) - known
+    if unknown:
+        raise DermisError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(known))}")
+    settings: dict = {}
+    if "mesh" in data:
+        settings["mesh"] = base / data["mesh"]
+    if "uv_origin" in data:
+        settings["uv_origin"] = data["uv_origin"]
+    if "units_per_meter" in data:
+        settings["units_per_meter"] = data["units_per_meter"]
+    maps = []
+    for kind, entry in data.get("maps", {}).items():
+        map_kind(kind, f"map kind in {where}")
+        entry = {"path": entry} if isinstance(entry, str) else dict(entry)
+        if "path" not in entry:
+            raise DermisError(f"{where}: map '{kind}' needs a path")
+        space = entry.get("color_space")
+        maps.append(MapRequest(kind, base / entry["path"], check_color_space(space, f"{where} map '{kind}'") if space else None))
+    settings["maps"] = maps
+    camera = data.get("camera", {})
+    if camera:
+        settings["camera"] = CameraSpec(
+            view=check_view(camera.get("view", "front")),
+            fov_y=float(camera.get("fov", 25.0)),
+            position=_vec3(camera["position"], f"{where} camera.position") if "position" in camera else None,
+            target=_vec3(camera["target"], f"{where} camera.target") if "target" in camera else None,
+        )
+    if "lights" in data:
+        settings["lights"] = _parse_lights(data["lights"], where)
+    settings["params"] = data.get("params", {})
+    settings["techniques"] = data.get("techniques", {})
+    return settings
+
+
+def load_scene(
+    source: str | Path | None = None,
+    *,
+    maps: list[MapRequest] | None = None,
+    uv_origin: str | None = None,
+    units_per_meter: float | None = None,
+    view: str | None = None,
+    lights: tuple[Light, ...] | None = None,
+) -> Scene:
+    """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
+
+    Flags given here override what a scene file says.
+    """
+    notices: list[str] = []
+    settings: dict = {"maps": [], "params": {}, "techniques": {}}
+    mesh_path = None
+    if source is not None:
+        source = Path(source)
+        if not source.exists():
+            raise DermisError(f"{source}: file not found")
+        if source.suffix.lower() in SCENE_SUFFIXES:
+            settings = _scene_file_settings(source)
+            mesh_path = settings.get("mesh")
+        else:
+            mesh_path = source
+    if uv_origin is not None:
+        settings["uv_origin"] = uv_origin
+    if units_per_meter is not None:
+        settings["units_per_meter"] = units_per_meter
+    if uv_origin is not None:
+        check_uv_origin(uv_origin)
+
+    if mesh_path is None:
+        from .default_head import build_default_head
+
+        if settings.get("uv_origin"):
+            notices.append("--uv-origin is ignored for the embedded default head")
+        mesh, embedded = build_default_head()
+        scene_units = 1.0  # the default head is modelled in metres
+        label = "default head"
+    else:
+        mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices)
+        scene_units = 1.0
+        label = str(mesh_path)
+    if "units_per_meter" in settings:
+        scene_units = _units(settings["units_per_meter"], "units_per_meter")
+
+    loaded = dict(embedded)
+    for request in settings["maps"] + list(maps or []):
+        loaded[request.kind] = load_map(request.kind, request.path, request.color_space)
+
+    try:
+        params = Params(settings["params"], settings["techniques"])
+    except ParamError as exc:
+        raise DermisError(f"{source}: {exc}") from None
+    camera = settings.get("camera", CameraSpec())
+    if view is not None:
+        camera = replace(camera, view=check_view(view))
+    return Scene(
+        mesh=mesh,
+        maps=loaded,
+        camera=camera,
+        lights=lights or settings.get("lights") or LIGHT_RIGS["three-point"],
+        units_per_meter=scene_units,
+        params=params,
+        source=label,
+        notices=notices,
+    )

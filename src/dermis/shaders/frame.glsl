@@ -1,0 +1,29 @@
+// Per-frame data: camera, lights, scene facts. Filled by render/frame_block.py (std140).
+#define MAX_LIGHTS 4
+#define LIGHT_DIRECTIONAL 0.0
+#define LIGHT_POINT 1.0
+
+layout(std140) uniform Frame {
+    mat4 u_view_proj;
+    vec4 u_camera_pos;                  // xyz: eye position, world space
+    vec4 u_light_vector[MAX_LIGHTS];    // xyz: direction toward the light (w = 0) or its position (w = 1)
+    vec4 u_light_radiance[MAX_LIGHTS];  // rgb: colour x intensity, linear
+    vec4 u_scene;                       // x: units per metre, y: light count, z: layer index
+    vec4 u_object_forward;              // xyz: the way the head faces (Eq. 3's objectOrientation)
+};
+
+int light_count() { return int(u_scene.y); }
+int layer_index() { return int(u_scene.z); }
+
+// Unit vector from the surface toward light i, and the light's irradiance there.
+vec3 light_direction(int i, vec3 world_pos, out vec3 irradiance) {
+    vec4 lv = u_light_vector[i];
+    if (lv.w == LIGHT_POINT) {
+        vec3 d = lv.xyz - world_pos;
+        float metres = length(d) / u_scene.x;   // inverse-square falloff in metres
+        irradiance = u_light_radiance[i].rgb / max(metres * metres, 1e-6);
+        return normalize(d);
+    }
+    irradiance = u_light_radiance[i].rgb;
+    return normalize(lv.xyz);
+}
