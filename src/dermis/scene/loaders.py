@@ -6,6 +6,7 @@ smooth unit normals, MikkTSpace tangents, UVs with a top-left origin.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +47,9 @@ def _load_trimesh_scene(path: Path):
     import trimesh
 
     try:
-        loaded = trimesh.load(str(path), process=False, maintain_order=True)
+        with warnings.catch_warnings():  # trimesh warns about material-less OBJ texture slots
+            warnings.simplefilter("ignore", RuntimeWarning)
+            loaded = trimesh.load(str(path), process=False)
     except Exception as exc:  # trimesh raises many types for broken files
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise DermisError(f"{path}: cannot read this {path.suffix} file ({reason}); it may be truncated or corrupt") from None
@@ -110,8 +113,8 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
                 "(or run `xatlas`) and export it again"
             )
         p = np.asarray(geom.vertices, np.float64)
-        p = p @ transform[:3, :3].T + transform[:3, 3]
         validate_arrays(str(path), p, None, np.asarray(uv), np.asarray(geom.faces))
+        p = p @ transform[:3, :3].T + transform[:3, 3]
         # trimesh computes normals lazily when the file has none; only take the file's own.
         has_normals = "vertex_normals" in geom._cache.cache
         n = np.asarray(geom.vertex_normals, np.float64) @ np.linalg.inv(transform[:3, :3]) if has_normals else None

@@ -60,12 +60,13 @@ class MapImage:
         return int(self.data.shape[1]), int(self.data.shape[0])
 
 
-def map_kind(name: str, where: str = "map kind") -> MapKind:
+def map_kind(name: str, where: str | None = None) -> MapKind:
     try:
         return MAP_KINDS[name]
     except KeyError:
         known = ", ".join(MAP_KINDS)
-        raise DermisError(f"unknown {where} '{name}'; known kinds: {known}") from None
+        prefix = f"{where}: " if where else ""
+        raise DermisError(f"{prefix}unknown map kind '{name}'; known kinds: {known}") from None
 
 
 def check_color_space(space: str, where: str) -> str:

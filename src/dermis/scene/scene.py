@@ -68,7 +68,7 @@ class MapRequest:
             raise DermisError(f"--map '{text}': write it as KIND=PATH or KIND@srgb=PATH, for example color=albedo.png")
         key, path = text.split("=", 1)
         kind, _, space = key.partition("@")
-        map_kind(kind.strip(), "map kind in --map")
+        map_kind(kind.strip(), "--map")
         return cls(kind.strip(), Path(path.strip()), check_color_space(space.strip(), f"--map {kind}") if space else None)
 
 
@@ -140,7 +140,7 @@ def _scene_file_settings(path: Path) -> dict:
         settings["units_per_meter"] = data["units_per_meter"]
     maps = []
     for kind, entry in data.get("maps", {}).items():
-        map_kind(kind, f"map kind in {where}")
+        map_kind(kind, where)
         entry = {"path": entry} if isinstance(entry, str) else dict(entry)
         if "path" not in entry:
             raise DermisError(f"{where}: map '{kind}' needs a path")
