@@ -1,0 +1,95 @@
+"""The renderer through its Python API: re-rendering, anti-aliasing, lights, views, encodings."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dermis.images import linear_to_srgb
+from dermis.render.renderer import Renderer
+from dermis.scene.lights import Light
+from dermis.scene.scene import load_scene
+
+SIZE = (96, 96)
+
+
+@pytest.fixture(scope="module")
+def lps_scene(lps_scene_file):
+    return load_scene(lps_scene_file)
+
+
+@pytest.fixture(scope="module")
+def lps_renderer(lps_scene, ctx):
+    renderer = Renderer(lps_scene, size=SIZE, ctx=ctx)
+    yield renderer
+    renderer.release()
+
+
+def test_parameter_change_rerenders_without_reloading(lps_renderer):
+    before = lps_renderer.render(encoding="linear")
+    programs, textures = dict(lps_renderer._programs), dict(lps_renderer._textures)
+    params = lps_renderer.scene.params.copy()
+    params["specular_intensity"] = 2.0
+    after = lps_renderer.render(params, encoding="linear")
+    assert lps_renderer._programs == programs and lps_renderer._textures == textures
+    assert after[..., :3].sum() > before[..., :3].sum()
+
+
+def test_technique_switch_compiles_one_cached_variant(lps_renderer):
+    params = lps_renderer.scene.params.copy()
+    params.set_technique("specular", False)
+    lps_renderer.render(params)
+    count = len(lps_renderer._programs)
+    lps_renderer.render(params)
+    assert len(lps_renderer._programs) == count
+
+
+def test_srgb_output_is_the_linear_output_encoded(lps_renderer):
+    linear = lps_renderer.render(encoding="linear")
+    srgb = lps_renderer.render(encoding="srgb")
+    assert srgb.dtype == np.uint8 and linear.dtype == np.float32
+    expected = np.rint(linear_to_srgb(linear[..., :3]) * 255)
+    assert np.abs(expected - srgb[..., :3]).max() <= 1
+
+
+def test_msaa_gives_partial_coverage_at_the_silhouette(lps_scene, ctx):
+    smooth = Renderer(lps_scene, size=SIZE, samples=4, ctx=ctx).render(encoding="linear")[..., 3]
+    hard = Renderer(lps_scene, size=SIZE, samples=0, ctx=ctx).render(encoding="linear")[..., 3]
+    partial = lambda a: int(((a > 0.05) & (a < 0.95)).sum())
+    assert partial(hard) == 0 and partial(smooth) > 50
+
+
+def test_point_light_falls_off_with_distance(lps_scene, ctx):
+    from dataclasses import replace
+
+    def brightness(distance_m):
+        units = lps_scene.units_per_meter * distance_m
+        scene = replace(lps_scene, lights=(Light("point", (0.0, 0.0, units), (1, 1, 1), 4.0),))
+        image = Renderer(scene, size=(32, 32), ctx=ctx).render(encoding="linear")
+        return float(image[12:20, 12:20, :3].mean())
+
+    near, far = brightness(0.5), brightness(1.0)
+    assert near / far == pytest.approx(4.0, rel=0.35)  # inverse square, the face not at zero depth
+
+
+def test_views_show_different_sides(lps_scene, ctx):
+    from dataclasses import replace
+
+    images = {}
+    for view in ("front", "left", "right", "back"):
+        scene = replace(lps_scene, camera=replace(lps_scene.camera, view=view))
+        images[view] = Renderer(scene, size=(48, 48), ctx=ctx).render(encoding="linear")
+    assert not np.allclose(images["left"], images["right"], atol=0.02)
+    assert not np.allclose(images["front"], images["back"], atol=0.02)
+    for image in images.values():  # the auto-framed head fills the frame but is not cut off
+        alpha = image[..., 3]
+        assert alpha[1:-1, 1:-1].max() > 0.99 and alpha[0].max() < 0.5 and alpha[:, 0].max() < 0.5
+
+
+def test_normals_layer_is_unit_world_normals(lps_scene, ctx):
+    # without MSAA: a resolve averages the normals of a pixel's samples, shortening them
+    n = Renderer(lps_scene, size=SIZE, samples=0, ctx=ctx).render(layer="normals", encoding="linear")
+    covered = n[..., 3] > 0.999
+    vectors = n[covered][:, :3] * 2 - 1
+    np.testing.assert_allclose(np.linalg.norm(vectors, axis=1), 1.0, atol=0.01)
+    assert vectors[:, 2].mean() > 0.4  # seen from the front, the face points at the camera
