@@ -17,9 +17,9 @@ from ..scene.camera import Camera, frame_box
 from ..scene.maps import MAP_KINDS
 from ..scene.scene import Scene
 from . import shader_source, uniforms
-from .context import create_context
+from .context import create_context, renderer_name
 from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, pack_frame
-from .textures import neutral_texture, sampler_name, upload_map
+from .textures import default_anisotropy, neutral_texture, sampler_name, upload_map
 
 ENCODINGS = ("srgb", "linear")
 MAX_SIZE = 8192
@@ -46,16 +46,17 @@ class _Targets:
 class Renderer:
     """Draws one :class:`Scene`. ``ctx`` may be shared between renderers."""
 
-    def __init__(self, scene: Scene, size=(1280, 720), samples: int = 4, ctx=None):
+    def __init__(self, scene: Scene, size=(1280, 720), samples: int = 4, ctx=None, anisotropy: float | None = None):
         self.scene = scene
         self.ctx = ctx or create_context()
         self.samples = max(0, min(int(samples), self.ctx.max_samples))
+        self.anisotropy = anisotropy if anisotropy is not None else default_anisotropy(renderer_name(self.ctx))
         self._programs: dict = {}
         self._vaos: dict = {}
         self._targets: _Targets | None = None
         self._upload_mesh()
         self._textures = {
-            kind: upload_map(self.ctx, scene.maps[kind]) if kind in scene.maps else neutral_texture(self.ctx, kind)
+            kind: upload_map(self.ctx, scene.maps[kind], self.anisotropy) if kind in scene.maps else neutral_texture(self.ctx, kind)
             for kind in MAP_KINDS
         }
         self._params_ubo = self.ctx.buffer(reserve=uniforms.BLOCK_FLOATS * 4)
