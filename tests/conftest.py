@@ -19,11 +19,9 @@ def pytest_addoption(parser):
 
 @pytest.fixture(scope="session")
 def ctx():
-    from dermis.render.context import create_context
+    from dermis.render.context import shared_context
 
-    context = create_context()
-    yield context
-    context.release()
+    return shared_context()
 
 
 @pytest.fixture(autouse=True)

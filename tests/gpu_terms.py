@@ -41,7 +41,7 @@ def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray]
         fetches.append(f"vec4 {name} = texelFetch(in_{name}, p, 0);")
     include_text = "\n".join(shader_source.expand(name) for name in includes)
     fragment = "\n".join(
-        [shader_source.GLSL_VERSION, uniforms.glsl_declaration(), include_text, *decls,
+        [shader_source.GLSL_VERSION, uniforms.prelude(), include_text, *decls,
          "out vec4 out_result;",
          "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);", *("    " + f for f in fetches),
          "    vec4 result = vec4(0.0);", body, "    out_result = result;", "}"]

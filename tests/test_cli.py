@@ -64,7 +64,10 @@ def test_set_changes_the_render(tmp_path, lps_scene_file):
     assert run("render", lps_scene_file, "--size", "64x64", "--out", b, "--set", "exposure=1").exit_code == 0
     from dermis.images import read_image
 
-    assert read_image(b).astype(int).sum() > read_image(a).astype(int).sum() * 1.2
+    before, after = read_image(a).astype(int), read_image(b).astype(int)
+    head = np.abs(before - before[0, 0]).sum(axis=2) > 6  # pixels that are not background
+    assert head.mean() > 0.2
+    assert after[head].mean() > before[head].mean() * 1.15  # one stop brighter, before clipping
 
 
 @pytest.mark.parametrize(

@@ -102,10 +102,10 @@ def render(
         scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable)
         from .render.renderer import Renderer
 
-        renderer = Renderer(scene, size=dims, samples=samples)
-        image = renderer.render(layer=layer, encoding=output_encoding(out_path))
+        with Renderer(scene, size=dims, samples=samples) as renderer:
+            image = renderer.render(layer=layer, encoding=output_encoding(out_path))
         write_image(out_path, image)
-        err.print(f"wrote {out_path} ({dims[0]}x{dims[1]}, {scene.source}, {time.perf_counter() - start:.2f} s)")
+        err.print(f"wrote {out_path} ({dims[0]}x{dims[1]}, {scene.source}, {time.perf_counter() - start:.2f} s)", soft_wrap=True)
     except (DermisError, ParamError) as exc:
         raise fail(str(exc)) from None
 

@@ -46,6 +46,7 @@ class Technique:
 class Layer:
     name: str
     doc: str
+    data: bool = False  # values are data, not light: written as they are, no exposure or sRGB curve
 
     @property
     def index(self) -> int:
@@ -53,24 +54,105 @@ class Layer:
 
 
 PARAMETERS: tuple[Parameter, ...] = (
+    # output
     Parameter("exposure", 0.0, -10.0, 10.0, "EV", "camera exposure in stops; the image is scaled by 2^exposure"),
     Parameter("background", (0.02, 0.021, 0.024), 0.0, 1.0, "", "linear colour behind the head", kind="color"),
-    Parameter("ambient", 0.04, 0.0, 2.0, "", "flat ambient light, a fraction of the colour map, before environment light exists"),
-    Parameter("normal_strength", 1.0, 0.0, 4.0, "", "scale of the tangent-space normal map's x/y tilt, paper §2"),
-    Parameter("specular_intensity", 0.25, 0.0, 4.0, "", "Blinn-Phong specular scale, paper §3.2/§4"),
-    Parameter("specular_power", 40.0, 1.0, 512.0, "", "Blinn-Phong exponent (shininess), paper §3.2"),
+    # §2 geometric detail
+    Parameter("normal_strength", 1.0, 0.0, 4.0, "", "tilt of the detail normal map (0 flat, 1 as baked), §2"),
+    Parameter("detail_shadow", 0.6, 0.0, 1.0, "", "normal-map detail kept in shadow (§4: details are weaker in shadow)"),
+    Parameter("detail_highlight", 1.5, 1.0, 3.0, "", "normal-map detail in highlights (§4: stronger in highlights)"),
+    Parameter("bump_strength", 12.0, 0.0, 128.0, "", "slope per height step of one texel: how deep the bump map's pores read, §2"),
+    Parameter("parallax_scale", 0.012, 0.0, 0.08, "UV", "parallax offset per unit height, with offset limiting [Welsh 2004]"),
+    # §3.2 illumination
+    Parameter("ambient", 0.03, 0.0, 2.0, "", "flat ambient light (a fraction of the colour map) when env-diffuse is off"),
+    Parameter("ramp_strength", 1.0, 0.0, 1.0, "", "blend from plain Lambert (0) to the colour gradient (1), §3.2"),
+    Parameter("ramp_outdoor", 0.0, 0.0, 1.0, "", "which gradient: indoor three-point (0) to soft outdoor (1), §3.2"),
+    Parameter("backscatter_strength", 1.0, 0.0, 1.0, "", "weight of Eq. 1's luminance blend toward the blurred normal and saturated colour"),
+    Parameter("oren_nayar_sigma", 0.35, 0.0, 1.5, "rad", "Oren-Nayar surface roughness at a roughness-map value of 1 [Oren & Nayar 1994]"),
+    Parameter("env_diffuse_intensity", 0.6, 0.0, 4.0, "", "diffuse environment cube light, §3.2 [Dietrich 2002]"),
+    Parameter("env_contrast", 0.8, 0.0, 2.0, "", "contrast of the diffuse cube around its mean (1 unchanged), §3.2"),
+    Parameter("env_saturation", 0.9, 0.0, 2.0, "", "saturation of the diffuse cube (1 unchanged), §3.2"),
+    # §3.3 occlusion and shadows
+    Parameter("ao_strength", 1.0, 0.0, 1.0, "", "how much the ambient-occlusion map darkens indirect light, §3.3"),
+    Parameter("shadow_strength", 1.0, 0.0, 1.0, "", "how dark the shadow-mapped areas get, §3.3"),
+    Parameter("shadow_bias", 1.5, 0.0, 20.0, "texel", "normal-offset bias in shadow-map texels (against acne)"),
+    Parameter("shadow_softness", 1.5, 0.0, 6.0, "texel", "PCF filter radius in shadow-map texels"),
+    # §4 specular
+    Parameter("specular_intensity", 0.2, 0.0, 4.0, "", "Blinn-Phong specular scale, times the oiliness map, §4"),
+    Parameter("specular_power", 36.0, 1.0, 512.0, "", "Blinn-Phong exponent (shininess), §3.2/§4"),
+    Parameter("specular_tint", (0.92, 0.96, 1.0), 0.0, 1.0, "", "the oil's subtle blue/white tint, §4", kind="color"),
+    Parameter("sweat", 0.0, 0.0, 1.0, "", "the character's sweat factor: how much of the noise map forms beads, §4"),
+    Parameter("sweat_contrast", 8.0, 1.0, 32.0, "", "contrast that turns the noise map into sparkling beads, §4"),
+    Parameter("sweat_power", 220.0, 1.0, 1024.0, "", "shininess of the sweat beads, §4"),
+    Parameter("sweat_intensity", 1.5, 0.0, 8.0, "", "specular scale of the sweat beads, §4"),
+    Parameter("env_specular_intensity", 0.15, 0.0, 4.0, "", "blurred cube-map reflections, times oiliness, §4"),
+    Parameter("env_specular_contrast", 0.5, 0.0, 2.0, "", "contrast of the reflection cube (§4: lowered), 1 unchanged"),
+    Parameter("env_specular_blur", 3.0, 0.0, 8.0, "mip", "mip level of the reflection cube: how blurred reflections are, §4"),
+    # §5 subsurface scattering, translucency, rim
+    Parameter("softness_min", 0.0, -5.0, 5.0, "", "Campin's lower softness bound in Eq. 2, §5.1"),
+    Parameter("softness_max", 0.8, -5.0, 5.0, "", "Campin's upper softness bound in Eq. 2, §5.1"),
+    Parameter("sss_intensity", 0.5, 0.0, 4.0, "", "strength of the Eq. 2 ramp colour added to the skin, §5.1"),
+    Parameter("sss_use_map", 1.0, 0.0, 1.0, "", "colour ramp (0) or black-white ramp times the SSS colour map (1), §5.1"),
+    Parameter("translucency_intensity", 2.0, 0.0, 16.0, "", "glow of ears and nose lit from behind, Eq. 3-4, §5.2"),
+    Parameter("translucency_env", 0.4, 0.0, 4.0, "", "translucency from the environment cube looked up by -V, §5.2"),
+    Parameter("rim_intensity", 0.25, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
+    Parameter("rim_power", 2.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
+    Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),
 )
 
 TECHNIQUES: tuple[Technique, ...] = (
-    Technique("normal-map", True, "tangent-space detail normal map, paper §2"),
-    Technique("specular", True, "Blinn-Phong specular highlight, paper §3.2"),
+    Technique("normal-map", True, "detail normal map, weaker in shadow and stronger in highlights, §2/§4"),
+    Technique("bump", True, "bump normals from the grey height map, merged with the detail normals (RNM), §2"),
+    Technique("parallax", False, "parallax mapping with offset limiting from the height map [Welsh 2004], §2"),
+    Technique("ramp", True, "Blinn-Phong diffuse remapped through a colour gradient per light situation, §3.2"),
+    Technique("backscatter", True, "Eq. 1: less normal detail and more saturated colour where luminance is low, §3.2"),
+    Technique("oren-nayar", False, "Oren-Nayar diffuse instead of Lambert, roughness from the diffuse map, §3.2"),
+    Technique("env-diffuse", True, "diffuse light from the blurred environment cube, by the normal-mapped normal, §3.2"),
+    Technique("ao", True, "ambient-occlusion map on indirect light, §3.3"),
+    Technique("shadows", True, "a PCF-filtered shadow map per shadowing light, §3.3"),
+    Technique("specular", True, "Blinn-Phong specular scaled by the oiliness map, blue/white tint, §4"),
+    Technique("perspiration", True, "sweat beads from the noise map and the sweat factor, §4"),
+    Technique("env-specular", True, "blurred cube-map reflections by the reflection vector, §4"),
+    Technique("sss", True, "Campin's subsurface approximation, Eq. 2, through a ramp, §5.1"),
+    Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2"),
+    Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
 )
 
 LAYERS: tuple[Layer, ...] = (
     Layer("final", "the full shaded image"),
-    Layer("normals", "the shading normal in world space, encoded n*0.5+0.5"),
+    Layer("diffuse", "diffuse light on the colour map: lights through the ramp, environment, occlusion, shadows"),
+    Layer("specular", "oily Blinn-Phong specular and cube-map reflections"),
+    Layer("perspiration", "the sweat beads' specular alone"),
+    Layer("sss", "the Eq. 2 subsurface colour added to the skin"),
+    Layer("translucency", "the Eq. 3-4 glow of ears and nose"),
+    Layer("rim", "the rim light"),
+    Layer("ao", "the ambient-occlusion factor (data)", data=True),
+    Layer("shadow", "the shadow-map visibility of the key light (data)", data=True),
+    Layer("normals", "the shading normal in world space, encoded n*0.5+0.5 (data)", data=True),
 )
 LAYER_NAMES = tuple(layer.name for layer in LAYERS)
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A light situation: a light rig (named in scene.lights.LIGHT_RIGS) and the values that suit it."""
+
+    name: str
+    rig: str
+    doc: str
+    values: dict
+
+
+PRESETS: tuple[Preset, ...] = (
+    Preset("three-point", "three-point", "indoor key, fill and back light [Birn 2000]; saturated transitions, soft shadows",
+           {"ramp_outdoor": 0.0, "env_diffuse_intensity": 0.35}),
+    Preset("outdoor", "outdoor", "light from all directions: environment-dominated, softer gradient, weaker shadows",
+           {"ramp_outdoor": 1.0, "env_diffuse_intensity": 1.1, "shadow_strength": 0.6, "rim_intensity": 0.1}),
+    Preset("front", "front", "one light from the camera", {"env_diffuse_intensity": 0.25}),
+    Preset("backlit", "backlit", "one light behind the head, facing the camera: ears and nose glow",
+           {"env_diffuse_intensity": 0.2, "rim_intensity": 0.4}),
+)
+PRESET_NAMES = tuple(p.name for p in PRESETS)
 
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})
 TECHNIQUES_BY_NAME = MappingProxyType({t.name: t for t in TECHNIQUES})
@@ -96,6 +178,18 @@ def technique(name: str) -> Technique:
     except KeyError:
         known = ", ".join(TECHNIQUES_BY_NAME)
         raise ParamError(f"unknown technique '{name}'{_suggest(name, TECHNIQUES_BY_NAME)}; known: {known}") from None
+
+
+def preset(name: str) -> Preset:
+    for p in PRESETS:
+        if p.name == name:
+            return p
+    raise ParamError(f"unknown preset '{name}'{_suggest(name, PRESET_NAMES)}; known: {', '.join(PRESET_NAMES)}")
+
+
+def layer(name: str) -> Layer:
+    check_layer(name)
+    return LAYERS[LAYER_NAMES.index(name)]
 
 
 def check_layer(name: str) -> str:
@@ -172,6 +266,10 @@ class Params:
 
     def techniques(self) -> dict[str, bool]:
         return dict(self._techniques)
+
+    def apply_preset(self, name: str) -> None:
+        for key, value in preset(name).values.items():
+            self[key] = value
 
     def copy(self) -> "Params":
         return Params(self._values, self._techniques)

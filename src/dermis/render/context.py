@@ -29,5 +29,20 @@ def create_context(backend: str | None = None):
     return ctx
 
 
+_shared = None
+
+
+def shared_context():
+    """The process's one context, made on first use.
+
+    Renderers share it: several standalone EGL contexts in one process fight over which
+    is current, and dropping one can unbind another.
+    """
+    global _shared
+    if _shared is None:
+        _shared = create_context()
+    return _shared
+
+
 def renderer_name(ctx) -> str:
     return ctx.info.get("GL_RENDERER", "unknown")

@@ -53,3 +53,14 @@ def neutral_texture(ctx, kind: str):
     """A 1x1 linear texture holding the kind's neutral value, for maps a scene lacks."""
     value = np.asarray(MAP_KINDS[kind].neutral, np.float32)
     return _finish(ctx.texture((1, 1), len(value), value.tobytes(), dtype="f4"), mipmaps=False)
+
+
+def upload_cube(ctx, faces: np.ndarray, mipmaps: bool):
+    """A float cube map from (6, n, n, 3) faces in OpenGL's face order, rows from t = 0."""
+    n = faces.shape[1]
+    texture = ctx.texture_cube((n, n), 3, np.ascontiguousarray(faces, np.float32).tobytes(), dtype="f4")
+    if mipmaps:
+        texture.build_mipmaps()
+    else:
+        texture.filter = (ctx.LINEAR, ctx.LINEAR)
+    return texture

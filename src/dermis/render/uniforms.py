@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..params import PARAMETERS, Params
+from ..params import LAYERS, PARAMETERS, Params
 
 BLOCK_NAME = "SkinParams"
 BLOCK_BINDING = 0
@@ -38,6 +38,16 @@ def glsl_declaration() -> str:
         members.append(f"    {p.glsl_type} u_{p.name};  // {p.doc}" + (f"\n{pad}" if pad else ""))
     body = "\n".join(members)
     return f"layout(std140) uniform {BLOCK_NAME} {{\n{body}\n}};"
+
+
+def layer_defines() -> str:
+    """``#define LAYER_<NAME> <index>`` for every layer of the table."""
+    return "\n".join(f"#define LAYER_{l.name.upper().replace('-', '_')} {i}" for i, l in enumerate(LAYERS))
+
+
+def prelude() -> str:
+    """What every program gets after its #version line: the parameter block and layer indices."""
+    return glsl_declaration() + "\n" + layer_defines()
 
 
 def pack(params: Params) -> bytes:

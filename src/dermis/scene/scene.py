@@ -205,7 +205,7 @@ def load_scene(
     else:
         mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices)
         scene_units = 1.0
-        label = str(mesh_path)
+        label = str(source)
     if "units_per_meter" in settings:
         scene_units = _units(settings["units_per_meter"], "units_per_meter")
 

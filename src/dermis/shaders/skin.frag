@@ -1,53 +1,199 @@
-// The single-pass skin shader: every technique of the paper's §2-§5, switched by TECH_* defines.
+// The single-pass skin shader (§6: "the described techniques can be realized in a single
+// rendering pass"): every technique of §2-§5, each switched by a TECH_* define and each
+// implemented in its own file. Maps a scene lacks are HAS_<KIND> undefined.
 #include "frame.glsl"
 #include "common_color.glsl"
 #include "normal_mapping.glsl"
 #include "brdf.glsl"
+#include "skin_ramp.glsl"
+#include "skin_backscatter.glsl"
+#include "skin_environment.glsl"
+#include "skin_shadow.glsl"
+#include "skin_specular.glsl"
+#include "skin_sss_campin.glsl"
+#include "skin_translucency.glsl"
+#include "skin_rim.glsl"
+#include "skin_layers.glsl"
 
 in vec3 v_world_pos;
 in vec3 v_normal;
 in vec4 v_tangent;
 in vec2 v_uv;
 
-uniform sampler2D t_color;      // sRGB texture: sampled values are linear
+uniform sampler2D t_color;            // sRGB textures decode to linear when sampled
 uniform sampler2D t_normal;
+uniform sampler2D t_height;
 uniform sampler2D t_specular;
+uniform sampler2D t_roughness;
+uniform sampler2D t_ao;
+uniform sampler2D t_sss;
+uniform sampler2D t_ear_mask;
+uniform sampler2D t_nose_mask;
+uniform sampler2D t_normal_blurred;
+uniform sampler2D t_color_saturated;
+uniform sampler2D t_perspiration;
 
 layout(location = 0) out vec4 out_color;
 
-#define LAYER_FINAL 0
-#define LAYER_NORMALS 1
+// §3.3 Visibility of light i at the surface: 1 lit, 0 in shadow.
+float light_visibility(int i, vec3 world_pos, vec3 N_geom, vec3 L) {
+#ifdef TECH_SHADOWS
+    int slot = light_shadow_slot(i);
+    if (slot < 0) return 1.0;
+    // normal offset: move the lookup off the surface by a few shadow texels, more at grazing light
+    float texel = slot == 0 ? u_shadow_texel.x : u_shadow_texel.y;
+    float grazing = 1.0 - clamp(dot(N_geom, L), 0.0, 1.0);
+    vec3 p = world_pos + N_geom * (u_shadow_bias * texel * (0.5 + grazing));
+    vec4 c = u_shadow_matrix[slot] * vec4(p, 1.0);
+    float lit = slot == 0 ? shadow_pcf(t_shadow0, c.xyz / c.w, u_shadow_softness)
+                          : shadow_pcf(t_shadow1, c.xyz / c.w, u_shadow_softness);
+    return mix(1.0, lit, u_shadow_strength);
+#else
+    return 1.0;
+#endif
+}
 
 void main() {
     vec3 N_geom = normalize(v_normal);
-    vec3 V = normalize(u_camera_pos.xyz - v_world_pos);
     if (!gl_FrontFacing) N_geom = -N_geom;   // open meshes show their inside at the cut
+    vec3 V = normalize(u_camera_pos.xyz - v_world_pos);
+    vec4 T = v_tangent;
+    vec2 uv = v_uv;
 
-    vec3 N = N_geom;
+#ifdef TECH_PARALLAX
+    uv = parallax_offset_limited(uv, texture(t_height, uv).r, world_to_tangent(V, N_geom, T), u_parallax_scale);
+#endif
+
+    // --- §2 detail: the detail normal map merged with the bump normals, in tangent space
+    vec3 n_detail = vec3(0.0, 0.0, 1.0);
 #ifdef TECH_NORMAL_MAP
-    vec3 n_ts = decode_normal_map(texture(t_normal, v_uv).rgb, u_normal_strength);
-    N = tangent_to_world(n_ts, N_geom, vec4(v_tangent.xyz, v_tangent.w));
+    n_detail = decode_normal_map(texture(t_normal, uv).rgb, 1.0);
 #endif
+#ifdef TECH_BUMP
+    n_detail = blend_normals_rnm(n_detail, bump_normal_from_height(t_height, uv, u_bump_strength));
+#endif
+#ifdef HAS_NORMAL_BLURRED
+    vec3 n_blurred = decode_normal_map(texture(t_normal_blurred, uv).rgb, 1.0);
+#else
+    vec3 n_blurred = decode_normal_map(textureLod(t_normal, uv, 5.0).rgb, 1.0);   // a coarse mip is a blur
+#endif
+    vec3 N_blurred = tangent_to_world(n_blurred, N_geom, T);
 
-    vec3 albedo = texture(t_color, v_uv).rgb;
-    float oiliness = texture(t_specular, v_uv).r;
-
-    vec3 diffuse = vec3(0.0);
-    vec3 specular = vec3(0.0);
+    // --- how lit the texel is, in [0, 1], from the blurred normal: drives Eq. 1, detail and Eq. 2
+    float lit = 0.0, total = 1e-6;
     for (int i = 0; i < light_count(); ++i) {
-        vec3 irradiance;
-        vec3 L = light_direction(i, v_world_pos, irradiance);
-        float NoL = dot(N, L);
-        diffuse += irradiance * diffuse_lambert(NoL);
-#ifdef TECH_SPECULAR
-        vec3 H = normalize(L + V);
-        specular += irradiance * specular_blinn_phong(dot(N, H), NoL, u_specular_power);
-#endif
+        vec3 E;
+        vec3 L = light_direction(i, v_world_pos, E);
+        lit += luminance(E) * max(dot(N_blurred, L), 0.0) * light_visibility(i, v_world_pos, N_geom, L);
+        total += luminance(E);
     }
-    vec3 color = albedo * (diffuse / 3.14159265 + u_ambient)
-               + specular * u_specular_intensity * oiliness;
+    float surface_luminance = clamp(lit / total, 0.0, 1.0);
 
-    int layer = layer_index();
-    if (layer == LAYER_NORMALS) color = N * 0.5 + 0.5;
-    out_color = vec4(color, 1.0);
+    // §4: detail weaker in shadow, stronger in highlights (the specular normal)
+    float detail = 1.0;
+#ifdef TECH_NORMAL_MAP
+    detail = u_normal_strength * mix(u_detail_shadow, 1.0, surface_luminance);
+#endif
+    vec3 N = tangent_to_world(scale_normal_tilt(n_detail, detail), N_geom, T);
+    vec3 N_spec = tangent_to_world(scale_normal_tilt(n_detail, detail * u_detail_highlight), N_geom, T);
+
+    vec3 albedo = texture(t_color, uv).rgb;
+#ifdef TECH_BACKSCATTER
+    N = backscatter_normal(surface_luminance, N, N_blurred, u_backscatter_strength);
+#ifdef HAS_COLOR_SATURATED
+    vec3 saturated = texture(t_color_saturated, uv).rgb;
+#else
+    vec3 saturated = saturate_skin_color(albedo);
+#endif
+    albedo = backscatter_color(surface_luminance, albedo, saturated, u_backscatter_strength);
+#endif
+
+    float oiliness = texture(t_specular, uv).r;
+    float roughness = texture(t_roughness, uv).r;
+    float occlusion = 1.0;
+#ifdef TECH_AO
+    occlusion = mix(1.0, texture(t_ao, uv).r, u_ao_strength);
+#endif
+    float beads = 0.0;
+#ifdef TECH_PERSPIRATION
+    beads = sweat_beads(texture(t_perspiration, uv).r, u_sweat, u_sweat_contrast);
+#endif
+    vec3 sss_map = texture(t_sss, uv).rgb;
+    float tmap = 0.0;
+#ifdef TECH_TRANSLUCENCY
+    tmap = translucency_map(normalize(u_object_forward.xyz), V, texture(t_ear_mask, uv).r, texture(t_nose_mask, uv).r);
+#endif
+
+    // --- direct light
+    vec3 direct = vec3(0.0), spec = vec3(0.0), sweat = vec3(0.0), glow = vec3(0.0), light_level = vec3(0.0);
+    float key_visibility = 1.0;
+    for (int i = 0; i < light_count(); ++i) {
+        vec3 E;
+        vec3 L = light_direction(i, v_world_pos, E);
+        float NoL = dot(N, L);
+        float visibility = light_visibility(i, v_world_pos, N_geom, L);
+        if (i == 0) key_visibility = visibility;
+        light_level += E;
+#ifdef TECH_OREN_NAYAR
+        float d = diffuse_oren_nayar(N, L, V, u_oren_nayar_sigma * roughness);
+#else
+        float d = diffuse_lambert(NoL);
+#endif
+#ifdef TECH_RAMP
+        vec3 response = diffuse_ramp(t_ramps, ramp_coordinate(NoL > 0.0 ? d : NoL, visibility), u_ramp_outdoor,
+                                     d * visibility, u_ramp_strength);
+#else
+        vec3 response = vec3(d * visibility);
+#endif
+        direct += E * response;
+        vec3 H = normalize(L + V);
+        float NoH = dot(N_spec, H), NoLs = dot(N_spec, L);
+#ifdef TECH_SPECULAR
+        spec += E * visibility * specular_oily(NoH, NoLs, u_specular_power, oiliness, u_specular_tint);
+#endif
+        sweat += E * visibility * specular_perspiration(NoH, NoLs, beads, u_sweat_power);
+        glow += E * translucency_factor(V, L, tmap);
+    }
+
+    // --- environment and ambient light (indirect: occluded by AO)
+#ifdef TECH_ENV_DIFFUSE
+    vec3 indirect = u_env_diffuse_intensity *
+        env_diffuse(t_env_irradiance, N, u_env_mean.rgb, u_env_contrast, u_env_saturation);
+#else
+    vec3 indirect = vec3(u_ambient);
+#endif
+    vec3 diffuse = albedo * (direct / PI + indirect * occlusion);
+
+    vec3 specular = vec3(0.0);
+#ifdef TECH_SPECULAR
+    specular += spec * u_specular_intensity;
+#endif
+#ifdef TECH_ENV_SPECULAR
+    vec3 R = reflect(-V, N_spec);
+    specular += u_env_specular_intensity * oiliness * occlusion * u_specular_tint *
+        env_reflection(t_env_radiance, R, u_env_specular_blur, vec3(u_env_mean.a), u_env_specular_contrast);
+#endif
+    vec3 perspiration = sweat * u_sweat_intensity;
+
+    float facing = facing_ratio(N, V);
+    vec3 sss = vec3(0.0);
+#ifdef TECH_SSS
+    float factor = sss_factor(facing, surface_luminance, u_softness_min, u_softness_max);
+    vec3 added = sss_color(ramp_lookup(t_ramps, RAMP_SSS_COLOR, factor), ramp_lookup(t_ramps, RAMP_SSS_BW, factor).r,
+                           sss_map, u_sss_use_map);
+    sss = added * u_sss_intensity * luminance(light_level) / PI;
+#endif
+    vec3 translucency = vec3(0.0);
+#ifdef TECH_TRANSLUCENCY
+    translucency = sss_map * (glow * u_translucency_intensity / PI
+                              + u_translucency_env * tmap * textureLod(t_env_radiance, -V, 2.0).rgb);
+#endif
+    vec3 rim = vec3(0.0);
+#ifdef TECH_RIM
+    rim = u_rim_intensity * occlusion * rim_light(facing, u_rim_power, u_rim_color);
+#endif
+
+    vec3 color = diffuse + specular + perspiration + sss + translucency + rim;
+    out_color = vec4(select_layer(layer_index(), color, diffuse, specular, perspiration, sss, translucency, rim,
+                                  occlusion, key_visibility, N), 1.0);
 }

@@ -1,0 +1,2 @@
+// Shadow-map pass: depth only; the rasteriser writes gl_FragDepth.
+void main() {}

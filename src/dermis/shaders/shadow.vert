@@ -1,0 +1,4 @@
+// Shadow-map pass: positions into the light's clip space.
+layout(location = 0) in vec3 in_position;
+uniform mat4 u_light_view_proj;
+void main() { gl_Position = u_light_view_proj * vec4(in_position, 1.0); }
