@@ -20,10 +20,11 @@ void main() {
 """
 
 
-def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray]) -> np.ndarray:
+def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray], samplers: dict | None = None) -> np.ndarray:
     """Run ``body`` (GLSL statements that set ``vec4 result``) once per input row.
 
     ``inputs`` maps a GLSL name to an (N, k) array, k <= 4; in ``body`` the name is a vec4.
+    ``samplers`` maps sampler uniforms the included files declare to textures to bind.
     Returns an (N, 4) float32 array.
     """
     n = len(next(iter(inputs.values())))
@@ -50,6 +51,11 @@ def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray]
     for name, unit, _ in textures:
         if f"in_{name}" in program:
             program[f"in_{name}"] = unit
+    for offset, (name, texture) in enumerate((samplers or {}).items()):
+        unit = len(textures) + offset
+        texture.use(location=unit)
+        if name in program:  # the compiler drops samplers the body does not reach
+            program[name] = unit
     target = ctx.texture((WIDTH, h), 4, dtype="f4")
     fbo = ctx.framebuffer(color_attachments=[target])
     fbo.use()

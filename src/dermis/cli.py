@@ -12,7 +12,7 @@ import typer
 from rich.console import Console
 
 from .errors import DermisError
-from .params import LAYERS, PARAMETERS, TECHNIQUES, ParamError
+from .params import LAYERS, PARAMETERS, PRESETS, TECHNIQUES, ParamError
 
 app = typer.Typer(
     add_completion=False,
@@ -47,11 +47,12 @@ UvOpt = Annotated[Optional[str], typer.Option("--uv-origin", help="where v=0 lie
 UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre")]
 SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE, repeatable; `dermis info` lists the names")]
 ViewOpt = Annotated[Optional[str], typer.Option("--view", help="front | left | right | back")]
+PresetOpt = Annotated[Optional[str], typer.Option("--preset", help="light situation: three-point | outdoor | front | backlit")]
 EnableOpt = Annotated[Optional[list[str]], typer.Option("--enable", help="switch a technique on, repeatable")]
 DisableOpt = Annotated[Optional[list[str]], typer.Option("--disable", help="switch a technique off, repeatable")]
 
 
-def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable):
+def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset=None):
     from .params import parse_assignment
     from .scene.scene import MapRequest, load_scene
 
@@ -61,7 +62,12 @@ def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enab
         from .params import technique
 
         technique(name)
-    scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view)
+    if preset is not None:
+        from .params import preset as preset_spec
+
+        preset_spec(preset)
+    scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
+                       preset=preset)
     for name, value in assignments:
         scene.params[name] = value
     for name in enable or []:
@@ -87,6 +93,7 @@ def render(
     enable: EnableOpt = None,
     disable: DisableOpt = None,
     samples: Annotated[int, typer.Option("--samples", help="MSAA samples (0 = off)")] = 4,
+    preset: PresetOpt = None,
 ):
     """Render a scene (or the default head) to a PNG or EXR file."""
     try:
@@ -99,7 +106,7 @@ def render(
         if not 0 <= samples <= 16:
             raise DermisError(f"--samples {samples} is out of range [0, 16]")
         start = time.perf_counter()
-        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable)
+        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset)
         from .render.renderer import Renderer
 
         with Renderer(scene, size=dims, samples=samples) as renderer:
@@ -122,7 +129,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ],
         "techniques": [{"name": t.name, "default": t.default, "doc": t.doc} for t in TECHNIQUES],
         "layers": [{"name": layer.name, "doc": layer.doc} for layer in LAYERS],
-        "presets": [],
+        "presets": [{"name": p.name, "rig": p.rig, "doc": p.doc, "values": p.values} for p in PRESETS],
         "maps": [{"kind": k.name, "color_space": k.color_space, "doc": k.doc} for k in MAP_KINDS.values()],
     }
     if as_json:
@@ -134,6 +141,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ("parameters", data["parameters"], ("name", "default", "min", "max", "units", "doc")),
         ("techniques", data["techniques"], ("name", "default", "doc")),
         ("layers", data["layers"], ("name", "doc")),
+        ("presets", data["presets"], ("name", "doc")),
         ("maps", data["maps"], ("kind", "color_space", "doc")),
     ):
         table = Table(title=title, title_justify="left")

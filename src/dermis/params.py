@@ -69,7 +69,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("ramp_outdoor", 0.0, 0.0, 1.0, "", "which gradient: indoor three-point (0) to soft outdoor (1), §3.2"),
     Parameter("backscatter_strength", 1.0, 0.0, 1.0, "", "weight of Eq. 1's luminance blend toward the blurred normal and saturated colour"),
     Parameter("oren_nayar_sigma", 0.35, 0.0, 1.5, "rad", "Oren-Nayar surface roughness at a roughness-map value of 1 [Oren & Nayar 1994]"),
-    Parameter("env_diffuse_intensity", 0.6, 0.0, 4.0, "", "diffuse environment cube light, §3.2 [Dietrich 2002]"),
+    Parameter("env_diffuse_intensity", 0.35, 0.0, 4.0, "", "diffuse environment cube light, §3.2 [Dietrich 2002]"),
     Parameter("env_contrast", 0.8, 0.0, 2.0, "", "contrast of the diffuse cube around its mean (1 unchanged), §3.2"),
     Parameter("env_saturation", 0.9, 0.0, 2.0, "", "saturation of the diffuse cube (1 unchanged), §3.2"),
     # §3.3 occlusion and shadows

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import DermisError
-from ..params import ParamError, Params
+from ..params import ParamError, Params, preset as preset_spec
 from .camera import CameraSpec, check_view
 from .lights import LIGHT_RIGS, Light
 from .loaders import check_uv_origin, load_mesh
@@ -117,6 +117,7 @@ def _parse_lights(entries, where: str) -> tuple[Light, ...]:
                 _vec3(entry.get("color", (1.0, 1.0, 1.0)), f"{here} color"),
                 float(entry.get("intensity", 1.0)),
                 bool(entry.get("shadows", True)),
+                entry.get("space", "world"),
             )
         )
     return tuple(lights)
@@ -170,10 +171,12 @@ def load_scene(
     units_per_meter: float | None = None,
     view: str | None = None,
     lights: tuple[Light, ...] | None = None,
+    preset: str | None = None,
 ) -> Scene:
     """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
 
-    Flags given here override what a scene file says.
+    Flags given here override what a scene file says. ``preset`` names a light situation
+    (params.PRESETS): its rig replaces the lights and its values are applied first.
     """
     notices: list[str] = []
     settings: dict = {"maps": [], "params": {}, "techniques": {}}
@@ -214,9 +217,18 @@ def load_scene(
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space)
 
     try:
-        params = Params(settings["params"], settings["techniques"])
+        params = Params()
+        if preset is not None:
+            params.apply_preset(preset)
+            lights = LIGHT_RIGS[preset_spec(preset).rig]
+        for name, value in settings["params"].items():
+            params[name] = value
+        for name, on in settings["techniques"].items():
+            if not isinstance(on, bool):
+                raise ParamError(f"technique '{name}' must be true or false, got {on!r}")
+            params.set_technique(name, on)
     except ParamError as exc:
-        raise DermisError(f"{source}: {exc}") from None
+        raise DermisError(f"{source or 'scene'}: {exc}") from None
     camera = settings.get("camera", CameraSpec())
     if view is not None:
         camera = replace(camera, view=check_view(view))
