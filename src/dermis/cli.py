@@ -127,7 +127,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
             {"name": p.name, "default": p.default, "min": p.min, "max": p.max, "units": p.units, "doc": p.doc, "kind": p.kind}
             for p in PARAMETERS
         ],
-        "techniques": [{"name": t.name, "default": t.default, "doc": t.doc} for t in TECHNIQUES],
+        "techniques": [{"name": t.name, "default": t.default, "doc": t.doc, "maps": list(t.maps)} for t in TECHNIQUES],
         "layers": [{"name": layer.name, "doc": layer.doc} for layer in LAYERS],
         "presets": [{"name": p.name, "rig": p.rig, "doc": p.doc, "values": p.values} for p in PRESETS],
         "maps": [{"kind": k.name, "color_space": k.color_space, "doc": k.doc} for k in MAP_KINDS.values()],
@@ -139,7 +139,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
 
     for title, rows, columns in (
         ("parameters", data["parameters"], ("name", "default", "min", "max", "units", "doc")),
-        ("techniques", data["techniques"], ("name", "default", "doc")),
+        ("techniques", data["techniques"], ("name", "default", "maps", "doc")),
         ("layers", data["layers"], ("name", "doc")),
         ("presets", data["presets"], ("name", "doc")),
         ("maps", data["maps"], ("kind", "color_space", "doc")),

@@ -36,6 +36,8 @@ class Technique:
     name: str  # kebab-case public name; GLSL define is TECH_<NAME>
     default: bool
     doc: str
+    maps: tuple[str, ...] = ()  # map kinds it reads; without them it gets their neutral value
+    derived: bool = False  # True: a lacking map is derived in the shader instead (still works)
 
     @property
     def define(self) -> str:
@@ -95,26 +97,28 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("sss_use_map", 1.0, 0.0, 1.0, "", "colour ramp (0) or black-white ramp times the SSS colour map (1), §5.1"),
     Parameter("translucency_intensity", 2.0, 0.0, 16.0, "", "glow of ears and nose lit from behind, Eq. 3-4, §5.2"),
     Parameter("translucency_env", 0.4, 0.0, 4.0, "", "translucency from the environment cube looked up by -V, §5.2"),
-    Parameter("rim_intensity", 0.25, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
-    Parameter("rim_power", 2.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
+    Parameter("rim_intensity", 0.15, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
+    Parameter("rim_power", 3.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
     Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),
 )
 
 TECHNIQUES: tuple[Technique, ...] = (
-    Technique("normal-map", True, "detail normal map, weaker in shadow and stronger in highlights, §2/§4"),
-    Technique("bump", True, "bump normals from the grey height map, merged with the detail normals (RNM), §2"),
-    Technique("parallax", False, "parallax mapping with offset limiting from the height map [Welsh 2004], §2"),
+    Technique("normal-map", True, "detail normal map, weaker in shadow and stronger in highlights, §2/§4", ("normal",)),
+    Technique("bump", True, "bump normals from the grey height map, merged with the detail normals (RNM), §2", ("height",)),
+    Technique("parallax", False, "parallax mapping with offset limiting from the height map [Welsh 2004], §2", ("height",)),
     Technique("ramp", True, "Blinn-Phong diffuse remapped through a colour gradient per light situation, §3.2"),
-    Technique("backscatter", True, "Eq. 1: less normal detail and more saturated colour where luminance is low, §3.2"),
-    Technique("oren-nayar", False, "Oren-Nayar diffuse instead of Lambert, roughness from the diffuse map, §3.2"),
+    Technique("backscatter", True, "Eq. 1: less normal detail and more saturated colour where luminance is low, §3.2",
+              ("normal-blurred", "color-saturated"), derived=True),
+    Technique("oren-nayar", False, "Oren-Nayar diffuse instead of Lambert, roughness from the diffuse map, §3.2", ("roughness",)),
     Technique("env-diffuse", True, "diffuse light from the blurred environment cube, by the normal-mapped normal, §3.2"),
-    Technique("ao", True, "ambient-occlusion map on indirect light, §3.3"),
+    Technique("ao", True, "ambient-occlusion map on indirect light, §3.3", ("ao",)),
     Technique("shadows", True, "a PCF-filtered shadow map per shadowing light, §3.3"),
-    Technique("specular", True, "Blinn-Phong specular scaled by the oiliness map, blue/white tint, §4"),
-    Technique("perspiration", True, "sweat beads from the noise map and the sweat factor, §4"),
+    Technique("specular", True, "Blinn-Phong specular scaled by the oiliness map, blue/white tint, §4", ("specular",)),
+    Technique("perspiration", True, "sweat beads from the noise map and the sweat factor, §4", ("perspiration",),
+              derived=True),
     Technique("env-specular", True, "blurred cube-map reflections by the reflection vector, §4"),
-    Technique("sss", True, "Campin's subsurface approximation, Eq. 2, through a ramp, §5.1"),
-    Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2"),
+    Technique("sss", True, "Campin's subsurface approximation, Eq. 2, through a ramp, §5.1", ("sss",)),
+    Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2", ("ear-mask", "nose-mask")),
     Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
 )
 
@@ -148,9 +152,10 @@ PRESETS: tuple[Preset, ...] = (
            {"ramp_outdoor": 0.0, "env_diffuse_intensity": 0.35}),
     Preset("outdoor", "outdoor", "light from all directions: environment-dominated, softer gradient, weaker shadows",
            {"ramp_outdoor": 1.0, "env_diffuse_intensity": 1.1, "shadow_strength": 0.6, "rim_intensity": 0.1}),
-    Preset("front", "front", "one light from the camera", {"env_diffuse_intensity": 0.25}),
+    Preset("front", "front", "one light from the camera and nothing from behind",
+           {"env_diffuse_intensity": 0.25, "translucency_env": 0.0}),
     Preset("backlit", "backlit", "one light behind the head, facing the camera: ears and nose glow",
-           {"env_diffuse_intensity": 0.2, "rim_intensity": 0.4}),
+           {"env_diffuse_intensity": 0.2, "rim_intensity": 0.3}),
 )
 PRESET_NAMES = tuple(p.name for p in PRESETS)
 

@@ -69,8 +69,15 @@ class Renderer:
         self._vaos: dict = {}
         self._targets: _Targets | None = None
         self._upload_mesh()
+        maps = dict(scene.maps)
+        if "perspiration" not in maps:  # a generic, tiling noise serves any head (§4)
+            from ..bake.perspiration import perspiration_map
+            from ..scene.maps import MapImage
+
+            noise = np.rint(perspiration_map(512)[..., None] * 255).astype(np.uint8)
+            maps["perspiration"] = MapImage("perspiration", noise, "linear", "generated perspiration noise")
         self._textures = {
-            kind: upload_map(self.ctx, scene.maps[kind], self.anisotropy) if kind in scene.maps else neutral_texture(self.ctx, kind)
+            kind: upload_map(self.ctx, maps[kind], self.anisotropy) if kind in maps else neutral_texture(self.ctx, kind)
             for kind in MAP_KINDS
         }
         # maps the scene has, so shaders can derive a stand-in for the ones it lacks

@@ -56,7 +56,7 @@ def _camera_light(vector, color, intensity, shadows=True) -> Light:
 
 LIGHT_RIGS: dict[str, tuple[Light, ...]] = {
     "three-point": (
-        _camera_light((0.65, 0.45, 0.75), (1.0, 0.93, 0.85), 2.2),
+        _camera_light((0.65, 0.45, 0.75), (1.0, 0.93, 0.85), 2.0),
         _camera_light((-0.8, 0.05, 0.55), (0.75, 0.85, 1.0), 0.5, shadows=False),
         _camera_light((-0.35, 0.45, -0.85), (1.0, 0.97, 0.92), 1.2),
     ),

@@ -163,6 +163,22 @@ def _scene_file_settings(path: Path) -> dict:
     return settings
 
 
+def missing_map_notices(maps: dict, params: Params) -> list[str]:
+    """One line per switched-on technique whose maps the scene lacks."""
+    from ..params import TECHNIQUES
+
+    notices = []
+    for t in TECHNIQUES:
+        missing = [kind for kind in t.maps if kind not in maps]
+        if not params.enabled(t.name) or not missing:
+            continue
+        if t.derived:
+            notices.append(f"{t.name}: the scene has no {' or '.join(missing)} map; dermis derives one")
+        else:
+            notices.append(f"{t.name}: the scene has no {' or '.join(missing)} map; it uses a neutral one")
+    return notices
+
+
 def load_scene(
     source: str | Path | None = None,
     *,
@@ -229,6 +245,7 @@ def load_scene(
             params.set_technique(name, on)
     except ParamError as exc:
         raise DermisError(f"{source or 'scene'}: {exc}") from None
+    notices += missing_map_notices(loaded, params)
     camera = settings.get("camera", CameraSpec())
     if view is not None:
         camera = replace(camera, view=check_view(view))

@@ -173,7 +173,10 @@ void main() {
     specular += u_env_specular_intensity * oiliness * occlusion * u_specular_tint *
         env_reflection(t_env_radiance, R, u_env_specular_blur, vec3(u_env_mean.a), u_env_specular_contrast);
 #endif
-    vec3 perspiration = sweat * u_sweat_intensity;
+    // §4 the beads also mirror the environment, sharply: they sparkle wherever they are
+    vec3 R_sweat = reflect(-V, N_spec);
+    vec3 perspiration = u_sweat_intensity * (sweat +
+        beads * 0.2 * env_reflection(t_env_radiance, R_sweat, 1.0, vec3(u_env_mean.a), 1.0));
 
     float facing = facing_ratio(N, V);
     vec3 sss = vec3(0.0);
