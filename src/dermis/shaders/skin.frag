@@ -79,12 +79,15 @@ void main() {
 #endif
     vec3 N_blurred = tangent_to_world(n_blurred, N_geom, T);
 
-    // --- how lit the texel is, in [0, 1], from the blurred normal: drives Eq. 1, detail and Eq. 2
+    // --- shadow visibility of each light, once; then how lit the texel is, in [0, 1], from the
+    // blurred normal: that luminance drives Eq. 1, the detail strength and Eq. 2
+    float visibility[MAX_LIGHTS];
     float lit = 0.0, total = 1e-6;
     for (int i = 0; i < light_count(); ++i) {
         vec3 E;
         vec3 L = light_direction(i, v_world_pos, E);
-        lit += luminance(E) * max(dot(N_blurred, L), 0.0) * light_visibility(i, v_world_pos, N_geom, L);
+        visibility[i] = light_visibility(i, v_world_pos, N_geom, L);
+        lit += luminance(E) * max(dot(N_blurred, L), 0.0) * visibility[i];
         total += luminance(E);
     }
     float surface_luminance = clamp(lit / total, 0.0, 1.0);
@@ -131,8 +134,8 @@ void main() {
         vec3 E;
         vec3 L = light_direction(i, v_world_pos, E);
         float NoL = dot(N, L);
-        float visibility = light_visibility(i, v_world_pos, N_geom, L);
-        if (i == 0) key_visibility = visibility;
+        float vis = visibility[i];
+        if (i == 0) key_visibility = vis;
         light_level += E;
 #ifdef TECH_OREN_NAYAR
         float d = diffuse_oren_nayar(N, L, V, u_oren_nayar_sigma * roughness);
@@ -140,18 +143,18 @@ void main() {
         float d = diffuse_lambert(NoL);
 #endif
 #ifdef TECH_RAMP
-        vec3 response = diffuse_ramp(t_ramps, ramp_coordinate(NoL > 0.0 ? d : NoL, visibility), u_ramp_outdoor,
-                                     d * visibility, u_ramp_strength);
+        vec3 response = diffuse_ramp(t_ramps, ramp_coordinate(NoL > 0.0 ? d : NoL, vis), u_ramp_outdoor,
+                                     d * vis, u_ramp_strength);
 #else
-        vec3 response = vec3(d * visibility);
+        vec3 response = vec3(d * vis);
 #endif
         direct += E * response;
         vec3 H = normalize(L + V);
         float NoH = dot(N_spec, H), NoLs = dot(N_spec, L);
 #ifdef TECH_SPECULAR
-        spec += E * visibility * specular_oily(NoH, NoLs, u_specular_power, oiliness, u_specular_tint);
+        spec += E * vis * specular_oily(NoH, NoLs, u_specular_power, oiliness, u_specular_tint);
 #endif
-        sweat += E * visibility * specular_perspiration(NoH, NoLs, beads, u_sweat_power);
+        sweat += E * vis * specular_perspiration(NoH, NoLs, beads, u_sweat_power);
         glow += E * translucency_factor(V, L, tmap);
     }
 
