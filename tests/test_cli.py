@@ -120,7 +120,8 @@ def test_no_gl_gives_install_hint_not_traceback(tmp_path, lps_scene_file):
                        env={"__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")})
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and "libegl1" in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) <= 3  # one message, wrapped at most by the terminal width
+    lines = [line for line in proc.stderr.strip().splitlines() if not line.startswith("notice:")]
+    assert len(lines) <= 3 and lines[0].startswith("error:")  # one message, wrapped at most by the terminal
     assert not out.exists()
 
 
