@@ -96,7 +96,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("sss_intensity", 0.5, 0.0, 4.0, "", "strength of the Eq. 2 ramp colour added to the skin, §5.1"),
     Parameter("sss_use_map", 1.0, 0.0, 1.0, "", "colour ramp (0) or black-white ramp times the SSS colour map (1), §5.1"),
     Parameter("translucency_intensity", 2.0, 0.0, 16.0, "", "glow of ears and nose lit from behind, Eq. 3-4, §5.2"),
-    Parameter("translucency_env", 0.4, 0.0, 4.0, "", "translucency from the environment cube looked up by -V, §5.2"),
+    Parameter("translucency_env", 0.15, 0.0, 4.0, "", "translucency from the environment cube looked up by -V, §5.2"),
     Parameter("rim_intensity", 0.15, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
     Parameter("rim_power", 3.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
     Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),

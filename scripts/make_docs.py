@@ -1,0 +1,116 @@
+"""Regenerate docs/techniques.md and the README/docs pictures from the one parameter table.
+
+    python scripts/make_docs.py            # needs ../shared for the real-head picture (skipped without)
+
+Every table row comes from dermis.params; every picture is rendered by dermis itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from dermis.images import write_png
+from dermis.params import LAYERS, PARAMETERS, PRESETS, TECHNIQUES
+from dermis.render.renderer import Renderer
+from dermis.scene.scene import load_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+IMAGES = DOCS / "images"
+LPS_SCENE = ROOT / "examples" / "lee-perry-smith.toml"
+
+# Which section, equation and parameters each technique has (parameters by name prefix/explicit list).
+TECHNIQUE_DOCS = {
+    "normal-map": ("§2, §4", "n = normalize(T n_ts.x + B n_ts.y + N n_ts.z), B = w cross(N, T) (MikkTSpace); tilt scaled by "
+                   "normal_strength x mix(detail_shadow, 1, luminance), and by detail_highlight for the specular normal",
+                   ["normal_strength", "detail_shadow", "detail_highlight"], "normals"),
+    "bump": ("§2", "n_bump = normalize(-dh/du k, -dh/dv k, 1) by central differences of the height map, merged with the "
+             "detail normal by reoriented normal mapping [Barré-Brisebois & Hill 2012]", ["bump_strength"], "normals"),
+    "parallax": ("§2", "uv' = uv + V_ts.xy (h - 0.5) s, offset limiting: no division by V_ts.z [Welsh 2004]",
+                 ["parallax_scale"], "final"),
+    "ramp": ("§3.2", "diffuse = E ramp(0.5 + 0.5 N.L) / pi, a colour gradient per light situation (indoor, outdoor)",
+             ["ramp_strength", "ramp_outdoor"], "diffuse"),
+    "backscatter": ("§3.2, Eq. 1", "normal = luminance originalNormal + (1 - luminance) blurredNormal; the same for the "
+                    "saturated colour map", ["backscatter_strength"], "diffuse"),
+    "oren-nayar": ("§3.2", "f = N.L (A + B max(0, cos(phi_i - phi_r)) sin(alpha) tan(beta)), A = 1 - 0.5 s2/(s2 + 0.33), "
+                   "B = 0.45 s2/(s2 + 0.09) [Oren & Nayar 1994]", ["oren_nayar_sigma"], "diffuse"),
+    "env-diffuse": ("§3.2", "E = irradianceCube(N) with contrast and saturation around its mean [Dietrich 2002]",
+                    ["env_diffuse_intensity", "env_contrast", "env_saturation", "ambient"], "diffuse"),
+    "ao": ("§3.3", "indirect light x mix(1, ao, ao_strength)", ["ao_strength"], "ao"),
+    "shadows": ("§3.3", "visibility = PCF(shadowMap, p + N_geom bias texel (0.5 + 1 - N.L)) per shadowing light",
+                ["shadow_strength", "shadow_bias", "shadow_softness"], "shadow"),
+    "specular": ("§4", "tint oiliness (n + 8)/(8 pi) (N.H)^n N.L E", ["specular_intensity", "specular_power", "specular_tint"],
+                 "specular"),
+    "perspiration": ("§4", "beads = saturate((noise - (1 - sweat)) contrast); beads (n' + 8)/(8 pi) (N.H)^n' N.L E, plus a "
+                     "sharp reflection", ["sweat", "sweat_contrast", "sweat_power", "sweat_intensity"], "perspiration"),
+    "env-specular": ("§4", "oiliness x grey(reflectionCube(R, blur)) with lowered contrast (a flat spectrum)",
+                     ["env_specular_intensity", "env_specular_contrast", "env_specular_blur"], "specular"),
+    "sss": ("§5.1, Eq. 2", "facingRatio = 1 - N.V; sssFactor = (facingRatio luminance - softnessMin) / (softnessMax - "
+            "softnessMin); added colour = mix(colourRamp(f), bwRamp(f) sssMap, sss_use_map)",
+            ["softness_min", "softness_max", "sss_intensity", "sss_use_map"], "sss"),
+    "translucency": ("§5.2, Eq. 3, 4", "translucencyMap = (1 - |o.V|) earMap + |o.V| noseMap; translucency = -min(0, V.L) "
+                     "translucencyMap, times the SSS colour map; environment by the -V lookup",
+                     ["translucency_intensity", "translucency_env"], "translucency"),
+    "rim": ("§5.3", "rim = rimColour facingRatio^p", ["rim_intensity", "rim_power", "rim_color"], "rim"),
+}
+
+
+def fmt(value) -> str:
+    return ", ".join(f"{v:g}" for v in value) if isinstance(value, tuple) else f"{value:g}"
+
+
+def parameter_rows(names) -> list[str]:
+    by_name = {p.name: p for p in PARAMETERS}
+    return [f"| `{n}` | {fmt(by_name[n].default)} | {by_name[n].min:g} to {by_name[n].max:g} | {by_name[n].units} | "
+            f"{by_name[n].doc} |" for n in names]
+
+
+def render_pictures(ctx=None) -> None:
+    (IMAGES / "layers").mkdir(parents=True, exist_ok=True)
+    scene = load_scene()
+    scene.params["sweat"] = 0.7
+    with Renderer(scene, size=(320, 320)) as renderer:
+        for layer in LAYERS:
+            write_png(IMAGES / "layers" / f"{layer.name}.png", renderer.render(layer=layer.name)[..., :3])
+        write_png(IMAGES / "default-head.png", renderer.render(size=(480, 480))[..., :3])
+    for preset in PRESETS:
+        with Renderer(load_scene(preset=preset.name), size=(240, 240)) as renderer:
+            write_png(IMAGES / f"preset-{preset.name}.png", renderer.render()[..., :3])
+    if LPS_SCENE.exists():
+        try:
+            with Renderer(load_scene(LPS_SCENE), size=(480, 480)) as renderer:
+                write_png(IMAGES / "lee-perry-smith.png", renderer.render()[..., :3])
+        except Exception as exc:  # the scan lives outside the project
+            print(f"skipped the real head: {exc}")
+
+
+def techniques_markdown() -> str:
+    out = ["# Techniques", "",
+           "Generated by `scripts/make_docs.py` from `src/dermis/params.py`; pictures are the layer of each technique on "
+           "the default head (`dermis render --layer NAME`). Switch with `--enable`/`--disable NAME`, tune with "
+           "`--set name=value`.", ""]
+    for t in TECHNIQUES:
+        section, equation, names, layer = TECHNIQUE_DOCS[t.name]
+        out += [f"## `{t.name}` ({section})", "", t.doc + ".", "", f"On by default: {'yes' if t.default else 'no'}. "
+                f"Maps: {', '.join(f'`{m}`' for m in t.maps) or 'none'}.", "", f"    {equation}", "",
+                "| parameter | default | range | units | meaning |", "| --- | --- | --- | --- | --- |",
+                *parameter_rows(names), "", f"![{layer} layer](images/layers/{layer}.png)", ""]
+    out += ["## Layers", "", "| layer | what it shows |", "| --- | --- |",
+            *[f"| `{layer.name}` | {layer.doc} |" for layer in LAYERS], "",
+            "## Presets", "", "| preset | light situation | values it sets |", "| --- | --- | --- |",
+            *[f"| `{p.name}` ![{p.name}](images/preset-{p.name}.png) | {p.doc} | "
+              f"{', '.join(f'{k}={fmt(v)}' for k, v in p.values.items())} |" for p in PRESETS], "",
+            "## Every parameter", "", "| parameter | default | range | units | meaning |", "| --- | --- | --- | --- | --- |",
+            *parameter_rows([p.name for p in PARAMETERS]), ""]
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    missing = {t.name for t in TECHNIQUES} - set(TECHNIQUE_DOCS)
+    assert not missing, f"document these techniques: {missing}"
+    render_pictures()
+    (DOCS / "techniques.md").write_text(techniques_markdown())
+    print(f"wrote {DOCS / 'techniques.md'} and pictures in {IMAGES}")
