@@ -14,7 +14,7 @@ SIZE = (128, 128)
 @pytest.fixture(scope="module")
 def default_renderer(ctx):
     scene = load_scene()
-    scene.params["sweat"] = 0.5
+    scene.params["sweat"] = 0.9
     with Renderer(scene, size=SIZE, ctx=ctx) as renderer:
         yield renderer
 
