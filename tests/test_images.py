@@ -49,6 +49,15 @@ def test_failed_write_leaves_nothing_and_keeps_the_old_file(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]
 
 
+def test_written_files_get_ordinary_permissions(tmp_path):
+    import os
+
+    write_png(tmp_path / "p.png", np.zeros((2, 2, 3), np.uint8))
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (tmp_path / "p.png").stat().st_mode & 0o777 == 0o666 & ~umask
+
+
 def test_unreadable_images(tmp_path):
     (tmp_path / "x.png").write_bytes(b"nope")
     (tmp_path / "x.exr").write_bytes(b"nope")

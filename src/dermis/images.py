@@ -28,8 +28,11 @@ def atomic_path(target: str | os.PathLike):
         raise DermisError(f"{target}: the folder {target.parent} does not exist; create it first")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written image gets the usual permissions
         os.replace(tmp, target)
     finally:
         if os.path.exists(tmp):
