@@ -55,3 +55,15 @@ def test_uniform_block_layout_matches_the_gpu(ctx):
         got = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
         want = expected[start : start + 4]
         np.testing.assert_allclose(got[: len(want)], want, rtol=1e-6)
+
+
+def test_presets_name_real_parameters_and_rigs():
+    from dermis.params import PRESETS
+    from dermis.scene.lights import LIGHT_RIGS
+
+    for preset in PRESETS:
+        assert preset.rig in LIGHT_RIGS
+        params = Params()
+        params.apply_preset(preset.name)  # raises on an unknown name or an out-of-range value
+        for name, value in preset.values.items():
+            assert params[name] == value

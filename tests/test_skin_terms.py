@@ -111,6 +111,12 @@ def test_ramp_coordinate_and_diffuse_ramp(ctx):
     texture.release()
 
 
+def test_diffuse_map_factor(ctx):
+    rough, strength = RNG.random(N_SAMPLES), RNG.random(N_SAMPLES)
+    got = eval_glsl(ctx, ["brdf.glsl"], "result = vec4(diffuse_map_factor(a.x, a.y));", {"a": np.column_stack([rough, strength])})
+    np.testing.assert_allclose(got[:, 0], 1 + strength * (2 * rough - 1), atol=1e-6)
+
+
 # --- §3.2 Oren-Nayar ---------------------------------------------------------------------------------
 def oren_nayar_numpy(N, L, V, sigma):
     NoL = (N * L).sum(1)

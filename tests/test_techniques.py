@@ -110,3 +110,18 @@ def test_ao_and_shadow_layers_are_fractions(head_scene, ctx):
         values = image[covered][:, 0]
         assert 0.0 <= values.min() and values.max() <= 1.0 + 1e-3
         assert values.min() < 0.7  # some of the head is occluded / in shadow
+
+
+def test_no_shadow_acne_or_peter_panning_under_a_front_light(head_scene, ctx):
+    """A light from the camera sees what the camera sees: almost nothing may be in shadow."""
+    image, _ = render(head_scene, ctx, "shadow", preset="front", size=(192, 192))
+    covered = image[..., 3] > 0.999
+    visibility = image[covered][:, 0]
+    assert (visibility < 0.5).mean() < 0.02
+
+
+def test_the_key_light_casts_a_nose_shadow_on_the_cheek(head_scene, ctx):
+    """...and a side key does shadow: the bias does not push shadows off the head."""
+    image, _ = render(head_scene, ctx, "shadow", size=(192, 192))
+    covered = image[..., 3] > 0.999
+    assert (image[covered][:, 0] < 0.5).mean() > 0.05

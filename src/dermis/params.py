@@ -65,6 +65,8 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("detail_highlight", 1.5, 1.0, 3.0, "", "normal-map detail in highlights (§4: stronger in highlights)"),
     Parameter("bump_strength", 12.0, 0.0, 128.0, "", "slope per height step of one texel: how deep the bump map's pores read, §2"),
     Parameter("parallax_scale", 0.012, 0.0, 0.08, "UV", "parallax offset per unit height, with offset limiting [Welsh 2004]"),
+    # §3.1 fundamental maps
+    Parameter("diffuse_map_strength", 0.3, 0.0, 1.0, "", "how much the diffuse (roughness) map scales diffuse light around its mid-grey, §3.1"),
     # §3.2 illumination
     Parameter("ambient", 0.03, 0.0, 2.0, "", "flat ambient light (a fraction of the colour map) when env-diffuse is off"),
     Parameter("ramp_strength", 1.0, 0.0, 1.0, "", "blend from plain Lambert (0) to the colour gradient (1), §3.2"),

@@ -5,6 +5,12 @@
 // Lambert's diffuse: cosine falloff of irradiance (albedo / pi applied by the caller).
 float diffuse_lambert(float NoL) { return max(NoL, 0.0); }
 
+// §3.1 The diffuse map: rougher skin reflects more diffuse light, dry and hard skin less.
+// Mid-grey (0.5) leaves the light alone; strength sets how far 0 and 1 move it.
+float diffuse_map_factor(float roughness, float strength) {
+    return 1.0 + strength * (2.0 * roughness - 1.0);
+}
+
 // §3.2 Oren-Nayar [Oren & Nayar 1994], the qualitative model: rough diffuse surfaces
 // backscatter, brightening edges toward the viewer. Returns the factor that replaces
 // Lambert's max(N.L, 0); sigma is the slope roughness in radians (0 gives Lambert).

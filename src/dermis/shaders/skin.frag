@@ -165,7 +165,7 @@ void main() {
 #else
     vec3 indirect = vec3(u_ambient);
 #endif
-    vec3 diffuse = albedo * (direct / PI + indirect * occlusion);
+    vec3 diffuse = albedo * (direct * diffuse_map_factor(roughness, u_diffuse_map_strength) / PI + indirect * occlusion);
 
     vec3 specular = vec3(0.0);
 #ifdef TECH_SPECULAR
