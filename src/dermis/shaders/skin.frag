@@ -33,7 +33,15 @@ uniform sampler2D t_normal_blurred;
 uniform sampler2D t_color_saturated;
 uniform sampler2D t_perspiration;
 
+#ifdef TS_FINAL
+uniform sampler2D t_ts_light;         // §6: the blurred texture-space diffuse light
+#endif
+
 layout(location = 0) out vec4 out_color;
+// Second target. Screen passes: r = the post-process blur mask (Eq. 4's translucency factor,
+// §6 "the alpha value of the first pass"). Texture-space pass: r = the blur mask from sssFactor
+// and translucency, g/b = millimetres of skin per texel along u and v (the stretch map).
+layout(location = 1) out vec4 out_aux;
 
 // §3.3 Visibility of light i at the surface: 1 lit, 0 in shadow.
 float light_visibility(int i, vec3 world_pos, vec3 N_geom, vec3 L) {
@@ -55,7 +63,9 @@ float light_visibility(int i, vec3 world_pos, vec3 N_geom, vec3 L) {
 
 void main() {
     vec3 N_geom = normalize(v_normal);
-    if (!gl_FrontFacing) N_geom = -N_geom;   // open meshes show their inside at the cut
+#ifndef TS_IRRADIANCE
+    if (!gl_FrontFacing) N_geom = -N_geom;   // open meshes show their inside at the cut (not in UV space)
+#endif
     vec3 V = normalize(u_camera_pos.xyz - v_world_pos);
     vec4 T = v_tangent;
     vec2 uv = v_uv;
@@ -165,7 +175,11 @@ void main() {
 #else
     vec3 indirect = vec3(u_ambient);
 #endif
-    vec3 diffuse = albedo * (direct * diffuse_map_factor(roughness, u_diffuse_map_strength) / PI + indirect * occlusion);
+    vec3 light = direct * diffuse_map_factor(roughness, u_diffuse_map_strength) / PI + indirect * occlusion;
+#ifdef TS_FINAL
+    light = texture(t_ts_light, uv).rgb;   // lit in texture space and blurred there (§6)
+#endif
+    vec3 diffuse = albedo * light;
 
     vec3 specular = vec3(0.0);
 #ifdef TECH_SPECULAR
@@ -200,6 +214,20 @@ void main() {
 #endif
 
     vec3 color = diffuse + specular + perspiration + sss + translucency + rim;
+    float glow_mask = clamp(luminance(translucency) * 8.0, 0.0, 1.0);
+#ifdef TS_IRRADIANCE
+    // §6: "the alpha value is created from the values of sssFactor and translucency"
+#ifdef TECH_SSS
+    float scatter = clamp(factor, 0.0, 1.0);
+#else
+    float scatter = 0.0;
+#endif
+    float mm = 1000.0 / u_scene.x;
+    out_color = vec4(light, 1.0);
+    out_aux = vec4(max(scatter, glow_mask), length(dFdx(v_world_pos)) * mm, length(dFdy(v_world_pos)) * mm, 1.0);
+#else
     out_color = vec4(select_layer(layer_index(), color, diffuse, specular, perspiration, sss, translucency, rim,
                                   occlusion, key_visibility, N), 1.0);
+    out_aux = vec4(glow_mask, 0.0, 0.0, 1.0);
+#endif
 }

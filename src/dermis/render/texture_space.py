@@ -1,0 +1,86 @@
+"""§6 Texture-space lighting with a spatially varying blur [Borshukov & Lewis 2003; Gosselin 2004].
+
+    PASS TS-1 light the skin in UV space (skin.frag with TS_IRRADIANCE): diffuse light with
+              shadows into a ts_size² texture, plus the blur mask and the stretch map
+    PASS TS-2 dilate across UV island borders, so neither the blur nor bilinear lookups pull
+              in black (no seams)
+    PASS TS-3 separable blur along u, then v; its width is the mask times a radius in
+              millimetres, turned into texels per texel by the stretch map
+The final screen pass (skin.frag with TS_FINAL) reads the blurred light and adds the
+specular terms. Targets are half floats; nothing is reallocated while the size holds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
+DILATE_TEXELS = 4
+
+
+def auto_ts_size(head_height_pixels: float) -> int:
+    """A power of two giving about two texels per screen pixel across the head (its UVs are
+    rarely denser than half the map), clamped to [256, 2048]."""
+    wanted = max(head_height_pixels, 1.0) * 2.0
+    return int(min(max(2 ** math.ceil(math.log2(wanted)), 256), 2048))
+
+
+class TextureSpace:
+    """The texture-space passes of one renderer at one texture size."""
+
+    def __init__(self, ctx, size: int):
+        self.ctx = ctx
+        self.size = int(size)
+        s = (self.size, self.size)
+
+        def target():
+            t = ctx.texture(s, 4, dtype="f2")
+            t.repeat_x = t.repeat_y = False
+            return t
+
+        self.light, self.aux = target(), target()          # TS-1
+        self.dilated_light, self.dilated_aux = target(), target()  # TS-2
+        self.half, self.blurred = target(), target()        # TS-3 (u, then v)
+        self.fbo_lit = ctx.framebuffer(color_attachments=[self.light, self.aux])
+        self.fbo_dilated = ctx.framebuffer(color_attachments=[self.dilated_light, self.dilated_aux])
+        self.fbo_half = ctx.framebuffer(color_attachments=[self.half])
+        self.fbo_blurred = ctx.framebuffer(color_attachments=[self.blurred])
+
+    def run(self, renderer, skin_program, dilate_program, blur_program, params, units) -> None:
+        """Draw TS-1..3; ``units`` maps sampler names to texture units for the TS textures."""
+        ctx = self.ctx
+        ctx.viewport = (0, 0, self.size, self.size)
+        # --- PASS TS-1: light in UV space (no depth test: UV islands do not overlap)
+        ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        self.fbo_lit.use()
+        self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
+        renderer._mesh_vao(skin_program).render()
+        # --- PASS TS-2: dilate
+        self.fbo_dilated.use()
+        self.light.use(location=units["t_ts_light"])
+        self.aux.use(location=units["t_ts_mask"])
+        dilate_program["u_radius"] = DILATE_TEXELS
+        renderer._fullscreen(dilate_program)
+        # --- PASS TS-3: spatially varying separable blur, u then v
+        blur_program["u_radius_mm"] = float(params["ts_blur_mm"])
+        blur_program["u_radius_min"] = float(params["ts_blur_min"])
+        self.dilated_aux.use(location=units["t_ts_mask"])
+        for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
+                                       (self.half, self.fbo_blurred, (0.0, 1.0))):
+            fbo.use()
+            source.use(location=units["t_ts_light"])
+            blur_program["u_direction"] = direction
+            renderer._fullscreen(blur_program)
+
+    def read(self, which: str) -> np.ndarray:
+        """A stage as (size, size, 4) float32, row 0 = v 0 (the top of the texture image)."""
+        texture = {"irradiance": self.light, "blurred": self.blurred, "mask": self.aux}[which]
+        data = np.frombuffer(texture.read(), np.float16).reshape(self.size, self.size, 4)
+        return data.astype(np.float32)
+
+    def release(self) -> None:
+        for obj in (self.fbo_lit, self.fbo_dilated, self.fbo_half, self.fbo_blurred, self.light, self.aux,
+                    self.dilated_light, self.dilated_aux, self.half, self.blurred):
+            obj.release()
