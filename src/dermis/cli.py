@@ -12,7 +12,7 @@ import typer
 from rich.console import Console
 
 from .errors import DermisError
-from .params import LAYERS, PARAMETERS, PRESETS, TECHNIQUES, ParamError
+from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES, ParamError
 
 app = typer.Typer(
     add_completion=False,
@@ -50,9 +50,12 @@ ViewOpt = Annotated[Optional[str], typer.Option("--view", help="front | left | r
 PresetOpt = Annotated[Optional[str], typer.Option("--preset", help="light situation: three-point | outdoor | front | backlit")]
 EnableOpt = Annotated[Optional[list[str]], typer.Option("--enable", help="switch a technique on, repeatable")]
 DisableOpt = Annotated[Optional[list[str]], typer.Option("--disable", help="switch a technique off, repeatable")]
+EnvironmentOpt = Annotated[Optional[Path], typer.Option(
+    "--environment", help="environment light: an equirectangular .hdr/.exr or a baked environment folder")]
 
 
-def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset=None):
+def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset=None,
+                      environment=None):
     from .params import parse_assignment
     from .scene.scene import MapRequest, load_scene
 
@@ -67,7 +70,7 @@ def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enab
 
         preset_spec(preset)
     scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
-                       preset=preset)
+                       preset=preset, environment=environment)
     for name, value in assignments:
         scene.params[name] = value
     for name in enable or []:
@@ -94,6 +97,9 @@ def render(
     disable: DisableOpt = None,
     samples: Annotated[int, typer.Option("--samples", help="MSAA samples (0 = off)")] = 4,
     preset: PresetOpt = None,
+    environment: EnvironmentOpt = None,
+    pipeline: Annotated[str, typer.Option("--pipeline", help="single-pass | texture-space (§6)")] = "single-pass",
+    ts_size: Annotated[Optional[int], typer.Option("--ts-size", help="texture-space lighting resolution; default: from the head's size on screen")] = None,
 ):
     """Render a scene (or the default head) to a PNG or EXR file."""
     try:
@@ -105,14 +111,20 @@ def render(
         check_layer(layer)
         if not 0 <= samples <= 16:
             raise DermisError(f"--samples {samples} is out of range [0, 16]")
+        from .render.renderer import check_pipeline, check_ts_size
+
+        check_pipeline(pipeline)
+        if ts_size is not None:
+            check_ts_size(ts_size)
         start = time.perf_counter()
-        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset)
+        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
+                                  environment)
         from .render.renderer import Renderer
 
         with Renderer(scene, size=dims, samples=samples) as renderer:
-            image = renderer.render(layer=layer, encoding=output_encoding(out_path))
+            image = renderer.render(layer=layer, encoding=output_encoding(out_path), pipeline=pipeline, ts_size=ts_size)
         write_image(out_path, image)
-        err.print(f"wrote {out_path} ({dims[0]}x{dims[1]}, {scene.source}, {time.perf_counter() - start:.2f} s)", soft_wrap=True)
+        err.print(f"wrote {out_path} ({image.shape[1]}x{image.shape[0]}, {scene.source}, {time.perf_counter() - start:.2f} s)", soft_wrap=True)
     except (DermisError, ParamError) as exc:
         raise fail(str(exc)) from None
 
@@ -129,6 +141,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ],
         "techniques": [{"name": t.name, "default": t.default, "doc": t.doc, "maps": list(t.maps)} for t in TECHNIQUES],
         "layers": [{"name": layer.name, "doc": layer.doc} for layer in LAYERS],
+        "pipelines": list(PIPELINES),
         "presets": [{"name": p.name, "rig": p.rig, "doc": p.doc, "values": p.values} for p in PRESETS],
         "maps": [{"kind": k.name, "color_space": k.color_space, "doc": k.doc} for k in MAP_KINDS.values()],
     }
@@ -150,6 +163,11 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         for row in rows:
             table.add_row(*(str(row[c]) for c in columns))
         out.print(table)
+
+
+from .cli_bake import bake_app  # noqa: E402  (the bake commands need `fail` and `err` above)
+
+app.add_typer(bake_app, name="bake")
 
 
 def main() -> None:

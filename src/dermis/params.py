@@ -49,6 +49,7 @@ class Layer:
     name: str
     doc: str
     data: bool = False  # values are data, not light: written as they are, no exposure or sRGB curve
+    texture_space: bool = False  # a UV-space image of the texture-space pipeline, at --ts-size
 
     @property
     def index(self) -> int:
@@ -102,6 +103,10 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("rim_intensity", 0.15, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
     Parameter("rim_power", 3.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
     Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),
+    # §6 rendering process
+    Parameter("ts_blur_mm", 4.0, 0.0, 30.0, "mm", "texture-space blur radius on the skin where the mask is 1, §6"),
+    Parameter("ts_blur_min", 0.25, 0.0, 1.0, "", "fraction of that radius where the mask is 0 (the skin's base softness), §6"),
+    Parameter("post_blur_radius", 6.0, 0.0, 32.0, "px", "post-process blur radius where Eq. 4's translucency is 1, §6"),
 )
 
 TECHNIQUES: tuple[Technique, ...] = (
@@ -122,6 +127,7 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("sss", True, "Campin's subsurface approximation, Eq. 2, through a ramp, §5.1", ("sss",)),
     Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2", ("ear-mask", "nose-mask")),
     Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
+    Technique("post-blur", False, "post-process blur of the screen image where the translucency factor says, §6"),
 )
 
 LAYERS: tuple[Layer, ...] = (
@@ -135,7 +141,12 @@ LAYERS: tuple[Layer, ...] = (
     Layer("ao", "the ambient-occlusion factor (data)", data=True),
     Layer("shadow", "the shadow-map visibility of the key light (data)", data=True),
     Layer("normals", "the shading normal in world space, encoded n*0.5+0.5 (data)", data=True),
+    Layer("texture-space-irradiance", "§6: the diffuse light in UV space before the blur", texture_space=True),
+    Layer("texture-space-blurred", "§6: the same after the spatially varying blur", texture_space=True),
+    Layer("sss-mask", "§6: the blur mask in UV space, from sssFactor and translucency (data)", data=True,
+          texture_space=True),
 )
+PIPELINES = ("single-pass", "texture-space")
 LAYER_NAMES = tuple(layer.name for layer in LAYERS)
 
 

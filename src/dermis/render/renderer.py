@@ -7,13 +7,15 @@ per technique variant and cached.
 
 from __future__ import annotations
 
+import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..bake.environment import EnvironmentCubes, default_environment
 from ..errors import DermisError
-from ..params import LAYER_NAMES, TECHNIQUES, Params, layer as layer_spec
+from ..params import LAYER_NAMES, PIPELINES, TECHNIQUES, Params, layer as layer_spec
 from ..scene.camera import Camera, frame_box
 from ..scene.maps import MAP_KINDS
 from ..scene.scene import Scene
@@ -22,7 +24,8 @@ from .context import renderer_name, shared_context
 from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
 from .ramps import upload_ramps
-from .textures import default_anisotropy, neutral_texture, sampler_name, upload_cube, upload_map
+from .texture_space import MAX_TS_SIZE, MIN_TS_SIZE, TextureSpace, auto_ts_size
+from .textures import default_anisotropy, neutral_texture, sampler_name, upload_cube, upload_cube_levels, upload_map
 
 ENCODINGS = ("srgb", "linear")
 MAX_SIZE = 8192
@@ -32,7 +35,8 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 # Texture units: the map kinds first, then the renderer's own textures.
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_env_irradiance", "t_env_radiance", "t_hdr", *(f"t_shadow{i}" for i in range(MAX_SHADOW_MAPS))))}
+    ("t_ramps", "t_env_irradiance", "t_env_radiance", "t_hdr", "t_ts_light", "t_ts_mask", "t_post_mask",
+     *(f"t_shadow{i}" for i in range(MAX_SHADOW_MAPS))))}
 
 
 def check_size(size) -> tuple[int, int]:
@@ -45,17 +49,34 @@ def check_size(size) -> tuple[int, int]:
 @dataclass
 class _Targets:
     size: tuple[int, int]
-    msaa: object
+    msaa: object           # colour + aux (the post-blur mask), multisampled
+    msaa_views: tuple      # one framebuffer per msaa colour attachment, for resolving each
     resolved: object
     resolved_texture: object
+    resolved_aux: object
+    resolved_aux_texture: object
+    post: tuple            # (framebuffer, texture) x 2: the post-blur ping-pong
     output: dict
+
+
+def check_pipeline(pipeline: str) -> str:
+    if pipeline not in PIPELINES:
+        raise DermisError(f"unknown pipeline '{pipeline}'; choose {' or '.join(PIPELINES)}")
+    return pipeline
+
+
+def check_ts_size(ts_size: int) -> int:
+    if not MIN_TS_SIZE <= int(ts_size) <= MAX_TS_SIZE:
+        raise DermisError(f"--ts-size {ts_size} is out of range [{MIN_TS_SIZE}, {MAX_TS_SIZE}]")
+    return int(ts_size)
 
 
 class Renderer:
     """Draws one :class:`Scene`. ``ctx`` may be shared between renderers.
 
-    ``environment`` defaults to the procedural studio; ``shadow_size`` is the shadow
-    maps' resolution; ``anisotropy`` defaults to 16 on GPUs and 1 on software rasterisers.
+    ``environment`` defaults to the scene's (``scene.environment``, loaded here), else the
+    procedural studio; ``shadow_size`` is the shadow maps' resolution; ``anisotropy``
+    defaults to 16 on GPUs and 1 on software rasterisers.
     """
 
     def __init__(self, scene: Scene, size=(1280, 720), samples: int = 4, ctx=None, anisotropy: float | None = None,
@@ -68,6 +89,9 @@ class Renderer:
         self._programs: dict = {}
         self._vaos: dict = {}
         self._targets: _Targets | None = None
+        self._texture_space: TextureSpace | None = None
+        self.profile = False  # True: time every pass (with a GPU sync each) into last_timings
+        self.last_timings: dict[str, float] = {}
         self._upload_mesh()
         maps = dict(scene.maps)
         if "perspiration" not in maps:  # a generic, tiling noise serves any head (§4)
@@ -83,6 +107,10 @@ class Renderer:
         # maps the scene has, so shaders can derive a stand-in for the ones it lacks
         self._map_defines = frozenset("HAS_" + kind.upper().replace("-", "_") for kind in scene.maps)
         self.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # no seams between cube faces in blurred lookups
+        if environment is None and getattr(scene, "environment", None) is not None:
+            from ..bake.environment import load_environment
+
+            environment = load_environment(scene.environment)
         self.set_environment(environment or default_environment())
         self._ramps = upload_ramps(self.ctx)
         self.shadow_size = int(shadow_size)
@@ -105,7 +133,11 @@ class Renderer:
                 getattr(self, name).release()
         self.environment = environment
         self._env_irradiance = upload_cube(self.ctx, environment.irradiance, mipmaps=False)
-        self._env_radiance = upload_cube(self.ctx, environment.radiance, mipmaps=True)
+        levels = getattr(environment, "radiance_levels", ())
+        if len(levels) > 1:  # prefiltered: level k is the radiance blurred by a wider lobe (§4)
+            self._env_radiance = upload_cube_levels(self.ctx, levels)
+        else:
+            self._env_radiance = upload_cube(self.ctx, environment.radiance, mipmaps=True)
         lum = np.array([0.2126, 0.7152, 0.0722])
         self._env_mean = (*environment.irradiance.reshape(-1, 3).mean(axis=0),
                           float(environment.radiance.reshape(-1, 3).mean(axis=0) @ lum))
@@ -163,22 +195,32 @@ class Renderer:
         if self._targets is not None:
             self._release_targets()
         ctx, size = self.ctx, self.size
-        msaa = ctx.framebuffer(
-            color_attachments=[ctx.renderbuffer(size, 4, samples=self.samples, dtype="f2")],
-            depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples),
-        )
+        colour = ctx.renderbuffer(size, 4, samples=self.samples, dtype="f2")
+        aux = ctx.renderbuffer(size, 4, samples=self.samples, dtype="f1")
+        msaa = ctx.framebuffer(color_attachments=[colour, aux],
+                               depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples))
+        views = (ctx.framebuffer(color_attachments=[colour]), ctx.framebuffer(color_attachments=[aux]))
         resolved_texture = ctx.texture(size, 4, dtype="f2")
-        resolved = ctx.framebuffer(color_attachments=[resolved_texture])
+        resolved_aux_texture = ctx.texture(size, 4, dtype="f1")
+        post = []
+        for _ in range(2):
+            texture = ctx.texture(size, 4, dtype="f2")
+            texture.repeat_x = texture.repeat_y = False
+            post.append((ctx.framebuffer(color_attachments=[texture]), texture))
         output = {
             "f1": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f1")]),
             "f4": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")]),
         }
-        self._targets = _Targets(size, msaa, resolved, resolved_texture, output)
+        self._targets = _Targets(size, msaa, views, ctx.framebuffer(color_attachments=[resolved_texture]),
+                                 resolved_texture, ctx.framebuffer(color_attachments=[resolved_aux_texture]),
+                                 resolved_aux_texture, tuple(post), output)
         return self._targets
 
     def _release_targets(self) -> None:
         t = self._targets
-        for fbo in (t.msaa, t.resolved, *t.output.values()):
+        for view in t.msaa_views:
+            view.release()  # its attachments belong to t.msaa
+        for fbo in (t.msaa, t.resolved, t.resolved_aux, *(f for f, _ in t.post), *t.output.values()):
             for attachment in (*fbo.color_attachments, fbo.depth_attachment):
                 if attachment is not None:
                     attachment.release()
@@ -214,17 +256,75 @@ class Renderer:
             self._mesh_vao(program).render()
         ctx.polygon_offset = (0.0, 0.0)
 
+    @contextmanager
+    def _pass(self, name: str):
+        """Time one pass when profiling: wait for the GPU before and after (milliseconds)."""
+        if not self.profile:
+            yield
+            return
+        self.ctx.finish()
+        start = time.perf_counter()
+        yield
+        self.ctx.finish()
+        self.last_timings[name] = self.last_timings.get(name, 0.0) + (time.perf_counter() - start) * 1000.0
+
+    def head_height_pixels(self) -> float:
+        """How tall the head's bounding sphere is on screen, for the automatic --ts-size."""
+        cam = self.camera()
+        distance = float(np.linalg.norm(cam.position - self._center))
+        half = np.tan(np.radians(cam.fov_y) / 2.0) * distance
+        return 2.0 * self._radius / (2.0 * half) * self.size[1]
+
+    def _texture_space_pass(self, params, defines, ts_size) -> TextureSpace:
+        """PASS 2a-c (texture-space pipeline): light, dilate and blur in UV space."""
+        ts_size = check_ts_size(ts_size) if ts_size else auto_ts_size(self.head_height_pixels())
+        if self._texture_space is None or self._texture_space.size != ts_size:
+            if self._texture_space is not None:
+                self._texture_space.release()
+            self._texture_space = TextureSpace(self.ctx, ts_size)
+        ts = self._texture_space
+        skin = self._program("ts_unwrap.vert", "skin.frag", defines | {"TS_IRRADIANCE"})
+        dilate = self._program("fullscreen.vert", "ts_dilate.frag")
+        blur = self._program("fullscreen.vert", "ts_blur.frag")
+        with self._pass("ts-light"):
+            ts.light_pass(self, skin)
+        with self._pass("ts-dilate"):
+            ts.dilate_pass(self, dilate, _OWN_UNITS)
+        with self._pass("ts-blur"):
+            ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)
+        return ts
+
+    def _texture_space_layer(self, ts: TextureSpace, spec, params, encoding: str) -> np.ndarray:
+        """A UV-space layer as an image (row 0 = the top of the texture), encoded like the others."""
+        stage = {"texture-space-irradiance": "irradiance", "texture-space-blurred": "blurred", "sss-mask": "mask"}[spec.name]
+        data = ts.read(stage)
+        if stage == "mask":
+            data = np.concatenate([np.repeat(data[..., :1], 3, axis=2), data[..., 3:]], axis=2)
+        if not spec.data:
+            data[..., :3] *= 2.0 ** params["exposure"]
+        if encoding == "linear":
+            return data
+        from ..images import linear_to_srgb
+
+        rgb = data[..., :3] if spec.data else linear_to_srgb(data[..., :3])
+        return np.clip(np.rint(np.concatenate([rgb, data[..., 3:]], axis=2) * 255), 0, 255).astype(np.uint8)
+
     def render(self, params: Params | None = None, layer: str = "final", encoding: str = "srgb",
-               size=None) -> np.ndarray:
+               size=None, pipeline: str = "single-pass", ts_size: int | None = None) -> np.ndarray:
         """Draw one frame; return (H, W, 4), row 0 at the top, alpha = coverage.
 
         ``encoding="srgb"`` gives uint8 sRGB-encoded values (for PNG), ``"linear"``
-        float32 linear light (for EXR). Data layers (ao, shadow, normals) are written as
-        they are, never exposed or encoded.
+        float32 linear light (for EXR). Data layers (ao, shadow, normals, sss-mask) are
+        written as they are, never exposed or encoded. ``pipeline="texture-space"`` lights
+        the diffuse term in UV space at ``ts_size`` (automatic from the head's size on
+        screen when None) and blurs it there (§6); its layers are UV-space images.
         """
         if encoding not in ENCODINGS:
             raise DermisError(f"encoding '{encoding}' is not one of {', '.join(ENCODINGS)}")
         spec = layer_spec(layer)
+        check_pipeline(pipeline)
+        if spec.texture_space and pipeline != "texture-space":
+            raise DermisError(f"layer '{layer}' belongs to the texture-space pipeline; add --pipeline texture-space")
         if size is not None:
             self.size = check_size(size)
         params = params or self.scene.params
@@ -243,34 +343,63 @@ class Renderer:
         self._params_ubo.bind_to_uniform_block(uniforms.BLOCK_BINDING)
         self._frame_ubo.bind_to_uniform_block(FRAME_BINDING)
 
+        self.last_timings = {}
         # --- PASS 1: shadow maps
         if projections:
-            self._shadow_pass(projections)
+            with self._pass("shadows"):
+                self._shadow_pass(projections)
         self._bind_textures()
-
-        # --- PASS 2: shade the skin into the multisampled HDR target
         defines = frozenset(t.define for t in TECHNIQUES if params.enabled(t.name)) | self._map_defines
+
+        # --- PASS 2a-c (texture-space only): diffuse light lit, dilated and blurred in UV space
+        if pipeline == "texture-space":
+            ts = self._texture_space_pass(params, defines, ts_size)
+            if spec.texture_space:
+                return self._texture_space_layer(ts, spec, params, encoding)
+            self._bind_textures()
+            ts.blurred.use(location=_OWN_UNITS["t_ts_light"])
+            defines = defines | {"TS_FINAL"}
+
+        # --- PASS 3: shade the skin into the multisampled HDR target
         skin = self._program("surface.vert", "skin.frag", defines)
-        targets.msaa.use()
-        ctx.viewport = (0, 0, *self.size)
-        targets.msaa.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-        ctx.enable_only(ctx.DEPTH_TEST)
-        self._mesh_vao(skin).render()
+        with self._pass("shade"):
+            targets.msaa.use()
+            ctx.viewport = (0, 0, *self.size)
+            targets.msaa.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            ctx.enable_only(ctx.DEPTH_TEST)
+            self._mesh_vao(skin).render()
 
-        # --- PASS 3: resolve the samples
-        ctx.copy_framebuffer(targets.resolved, targets.msaa)
+        # --- PASS 4: resolve the samples (colour, and the post-blur mask when it is used)
+        with self._pass("resolve"):
+            ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
+        hdr = targets.resolved_texture
 
-        # --- PASS 4: exposure and encoding
+        # --- PASS 5 (post-blur only): blur where Eq. 4's translucency says, u then v
+        ctx.disable(ctx.DEPTH_TEST)
+        if params.enabled("post-blur") and not spec.data:
+            with self._pass("post-blur"):
+                ctx.copy_framebuffer(targets.resolved_aux, targets.msaa_views[1])
+                blur = self._program("fullscreen.vert", "post_blur.frag")
+                targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
+                for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
+                    fbo.use()
+                    hdr.use(location=_OWN_UNITS["t_hdr"])
+                    blur["u_direction"] = direction
+                    self._fullscreen(blur)
+                    hdr = texture
+
+        # --- PASS 6: exposure and encoding, then the read back
         mode = "data" if spec.data else encoding
         out = targets.output["f1" if encoding == "srgb" else "f4"]
-        out.use()
-        ctx.disable(ctx.DEPTH_TEST)
-        post = self._program("fullscreen.vert", "post_output.frag")
-        post["u_encode"] = _ENCODE_MODE[mode]
-        targets.resolved_texture.use(location=_OWN_UNITS["t_hdr"])
-        self._fullscreen(post)
+        with self._pass("output"):
+            out.use()
+            post = self._program("fullscreen.vert", "post_output.frag")
+            post["u_encode"] = _ENCODE_MODE[mode]
+            hdr.use(location=_OWN_UNITS["t_hdr"])
+            self._fullscreen(post)
         dtype = "f1" if encoding == "srgb" else "f4"
-        raw = out.read(components=4, dtype=dtype)
+        with self._pass("readback"):
+            raw = out.read(components=4, dtype=dtype)
         w, h = self.size
         image = np.frombuffer(raw, np.uint8 if dtype == "f1" else np.float32).reshape(h, w, 4)
         return image[::-1].copy()
@@ -278,6 +407,8 @@ class Renderer:
     def release(self) -> None:
         if self._targets is not None:
             self._release_targets()
+        if self._texture_space is not None:
+            self._texture_space.release()
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_irradiance, self._env_radiance]
         for depth, fbo in self._shadow_maps:

@@ -50,22 +50,33 @@ class TextureSpace:
 
     def run(self, renderer, skin_program, dilate_program, blur_program, params, units) -> None:
         """Draw TS-1..3; ``units`` maps sampler names to texture units for the TS textures."""
+        self.light_pass(renderer, skin_program)
+        self.dilate_pass(renderer, dilate_program, units)
+        self.blur_pass(renderer, blur_program, params["ts_blur_mm"], params["ts_blur_min"], units)
+
+    def light_pass(self, renderer, skin_program) -> None:
+        """PASS TS-1: light in UV space (no depth test: UV islands do not overlap)."""
         ctx = self.ctx
         ctx.viewport = (0, 0, self.size, self.size)
-        # --- PASS TS-1: light in UV space (no depth test: UV islands do not overlap)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         self.fbo_lit.use()
         self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
         renderer._mesh_vao(skin_program).render()
-        # --- PASS TS-2: dilate
+
+    def dilate_pass(self, renderer, dilate_program, units) -> None:
+        """PASS TS-2: fill the texels around each island from its nearest covered texel."""
+        self.ctx.viewport = (0, 0, self.size, self.size)
         self.fbo_dilated.use()
         self.light.use(location=units["t_ts_light"])
         self.aux.use(location=units["t_ts_mask"])
         dilate_program["u_radius"] = DILATE_TEXELS
         renderer._fullscreen(dilate_program)
-        # --- PASS TS-3: spatially varying separable blur, u then v
-        blur_program["u_radius_mm"] = float(params["ts_blur_mm"])
-        blur_program["u_radius_min"] = float(params["ts_blur_min"])
+
+    def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
+        """PASS TS-3: the spatially varying separable blur of the dilated light, u then v."""
+        self.ctx.viewport = (0, 0, self.size, self.size)
+        blur_program["u_radius_mm"] = float(radius_mm)
+        blur_program["u_radius_min"] = float(radius_min)
         self.dilated_aux.use(location=units["t_ts_mask"])
         for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
                                        (self.half, self.fbo_blurred, (0.0, 1.0))):

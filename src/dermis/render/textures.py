@@ -64,3 +64,88 @@ def upload_cube(ctx, faces: np.ndarray, mipmaps: bool):
     else:
         texture.filter = (ctx.LINEAR, ctx.LINEAR)
     return texture
+
+
+GL_TEXTURE_CUBE_MAP_POSITIVE_X = 0x8515
+GL_UNPACK_ALIGNMENT = 0x0CF5
+GL_RGB, GL_FLOAT = 0x1907, 0x1406
+_gl_entry_points = None
+
+
+def _gl_upload_functions():
+    """glTexSubImage2D and glPixelStorei from the system GL library, or None where it cannot be loaded.
+
+    moderngl 5.13's ``TextureCube.write(face, data, viewport, alignment)`` writes level 0 only, so
+    the prefiltered levels go through GL itself. Both are GL 1.1 entry points, exported by the
+    GL library (libOpenGL/libGL through glvnd, opengl32.dll, OpenGL.framework), which dispatch
+    to the thread's current context: the one moderngl made current.
+    """
+    global _gl_entry_points
+    if _gl_entry_points is None:
+        import ctypes
+        import ctypes.util
+        import sys
+
+        if sys.platform.startswith("win"):
+            names, loader = ["opengl32"], ctypes.WinDLL
+        elif sys.platform == "darwin":
+            names, loader = ["/System/Library/Frameworks/OpenGL.framework/OpenGL"], ctypes.CDLL
+        else:
+            names = [n for n in (ctypes.util.find_library("OpenGL"), ctypes.util.find_library("GL"),
+                                 "libOpenGL.so.0", "libGL.so.1") if n]
+            loader = ctypes.CDLL
+        _gl_entry_points = False
+        for name in names:
+            try:
+                lib = loader(name)
+                sub_image, store = lib.glTexSubImage2D, lib.glPixelStorei
+            except (OSError, AttributeError):
+                continue
+            c_uint, c_int = ctypes.c_uint, ctypes.c_int
+            sub_image.restype = store.restype = None
+            sub_image.argtypes = [c_uint, c_int, c_int, c_int, c_int, c_int, c_uint, c_uint, ctypes.c_void_p]
+            store.argtypes = [c_uint, c_int]
+            _gl_entry_points = (sub_image, store)
+            break
+    return _gl_entry_points or None
+
+
+def upload_cube_levels(ctx, levels):
+    """A float cube map whose mip levels are the given (6, n_k, n_k, 3) arrays, n_k = max(1, n // 2^k).
+
+    For prefiltered reflections (bake.environment.prefilter_reflection): level k is sampled by
+    ``textureLod(cube, R, k)`` instead of GL's box-filtered mip-maps. Levels past the last one given
+    are not sampled (GL_TEXTURE_MAX_LEVEL). Where the GL library cannot be loaded, a warning says so
+    and GL's own mip-maps of level 0 are used.
+    """
+    levels = [np.ascontiguousarray(level, np.float32) for level in levels]
+    n = levels[0].shape[1]
+    for k, level in enumerate(levels):
+        size = max(1, n >> k)
+        if level.shape != (6, size, size, 3):
+            raise ValueError(f"cube level {k} must be (6, {size}, {size}, 3), got {level.shape}")
+    texture = ctx.texture_cube((n, n), 3, levels[0].tobytes(), dtype="f4")
+    texture.build_mipmaps(0, len(levels) - 1)  # allocates levels 1.. and sets trilinear filtering
+    if len(levels) == 1:
+        return texture
+    functions = _gl_upload_functions()
+    if functions is None:
+        import warnings
+
+        warnings.warn("no GL library to upload prefiltered reflection levels through; using GL's box mip-maps",
+                      RuntimeWarning, stacklevel=2)
+        return texture
+    sub_image, store = functions
+    ctx.error  # noqa: B018  (reading it clears an earlier, unrelated error)
+    texture.use(location=0)  # binds it to GL_TEXTURE_CUBE_MAP on unit 0
+    store(GL_UNPACK_ALIGNMENT, 1)
+    for k, level in enumerate(levels[1:], start=1):
+        size = level.shape[1]
+        for face in range(6):
+            data = np.ascontiguousarray(level[face])
+            sub_image(GL_TEXTURE_CUBE_MAP_POSITIVE_X + face, k, 0, 0, size, size, GL_RGB, GL_FLOAT, data.ctypes.data)
+    error = ctx.error
+    if error != "GL_NO_ERROR":
+        texture.release()
+        raise RuntimeError(f"uploading the reflection cube's levels failed: {error}")
+    return texture

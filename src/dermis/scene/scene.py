@@ -8,6 +8,8 @@ Scene file::
     mesh = "head.glb"                 # relative to this file
     uv_origin = "bottom-left"         # where v = 0 lies in the images: top-left (glTF) | bottom-left (OBJ, OpenGL)
     units_per_meter = 19.86           # mesh units in one metre
+    environment = "studio.hdr"        # environment light: an equirectangular .hdr/.exr or a baked
+                                      # environment folder, relative to this file; none: the procedural studio
     [maps]
     color = "Map-COL.jpg"                                  # colour space: the kind's default
     specular = { path = "Map-SPEC.jpg", color_space = "srgb" }
@@ -52,6 +54,7 @@ class Scene:
     params: Params = field(default_factory=Params)
     source: str = "default head"
     notices: list[str] = field(default_factory=list)
+    environment: Path | None = None  # .hdr/.exr or baked folder (bake.environment.load_environment); None: procedural
 
 
 @dataclass(frozen=True)
@@ -128,7 +131,7 @@ def _scene_file_settings(path: Path) -> dict:
     data = _read_toml(path)
     base = path.parent
     where = str(path)
-    known = {"mesh", "uv_origin", "units_per_meter", "maps", "camera", "lights", "params", "techniques"}
+    known = {"mesh", "uv_origin", "units_per_meter", "environment", "maps", "camera", "lights", "params", "techniques"}
     unknown = set(data) - known
     if unknown:
         raise DermisError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(known))}")
@@ -139,6 +142,10 @@ def _scene_file_settings(path: Path) -> dict:
         settings["uv_origin"] = data["uv_origin"]
     if "units_per_meter" in data:
         settings["units_per_meter"] = data["units_per_meter"]
+    if "environment" in data:
+        if not isinstance(data["environment"], str):
+            raise DermisError(f"{where}: environment must be a path (an .hdr/.exr or a baked folder), got {data['environment']!r}")
+        settings["environment"] = base / data["environment"]
     maps = []
     for kind, entry in data.get("maps", {}).items():
         map_kind(kind, where)
@@ -188,11 +195,14 @@ def load_scene(
     view: str | None = None,
     lights: tuple[Light, ...] | None = None,
     preset: str | None = None,
+    environment: str | Path | None = None,
 ) -> Scene:
     """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
 
     Flags given here override what a scene file says. ``preset`` names a light situation
     (params.PRESETS): its rig replaces the lights and its values are applied first.
+    ``environment`` (an .hdr/.exr or a baked environment folder) is checked to exist here and
+    loaded by the renderer.
     """
     notices: list[str] = []
     settings: dict = {"maps": [], "params": {}, "techniques": {}}
@@ -212,6 +222,11 @@ def load_scene(
         settings["units_per_meter"] = units_per_meter
     if uv_origin is not None:
         check_uv_origin(uv_origin)
+    if environment is not None:
+        settings["environment"] = Path(environment)
+    if settings.get("environment") is not None and not settings["environment"].exists():
+        raise DermisError(f"{settings['environment']}: environment not found "
+                          "(give an equirectangular .hdr/.exr or a baked environment folder)")
 
     if mesh_path is None:
         from .default_head import build_default_head
@@ -258,4 +273,5 @@ def load_scene(
         params=params,
         source=label,
         notices=notices,
+        environment=settings.get("environment"),
     )

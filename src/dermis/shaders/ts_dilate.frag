@@ -1,5 +1,7 @@
-// §6 Dilation across UV island borders: every empty texel near an island takes the nearest
-// covered texel's values, so the blur and bilinear lookups never pull in black (no seams).
+// §6 Dilation across UV island borders: every empty texel near an island is filled from the
+// nearest covered texel, so the blur and bilinear lookups never pull in black. The light is
+// continued, not copied: reflected through that texel (2 L(q) - L(2q - p)), which extends a
+// gradient exactly, so the blur is not biased toward the edge value on either side of a seam.
 uniform sampler2D t_ts_light;   // rgb light, a = coverage
 uniform sampler2D t_ts_mask;    // r = blur mask, g/b = mm per texel along u/v, a = coverage
 uniform int u_radius;           // texels searched
@@ -23,7 +25,10 @@ void main() {
             float d = float(x * x + y * y);
             if (l.a > 0.0 && d < best) {
                 best = d;
-                out_light = vec4(l.rgb, 1.0);
+                ivec2 mirror = clamp(2 * q - p, ivec2(0), size - 1);
+                vec4 inner = texelFetch(t_ts_light, mirror, 0);
+                vec3 continued = inner.a > 0.0 ? max(2.0 * l.rgb - inner.rgb, 0.5 * l.rgb) : l.rgb;
+                out_light = vec4(continued, 1.0);
                 out_mask = vec4(texelFetch(t_ts_mask, q, 0).rgb, 1.0);
             }
         }
