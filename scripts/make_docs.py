@@ -55,6 +55,8 @@ TECHNIQUE_DOCS = {
                      "translucencyMap, times the SSS colour map; environment by the -V lookup",
                      ["translucency_intensity", "translucency_env"], "translucency"),
     "rim": ("§5.3", "rim = rimColour facingRatio^p", ["rim_intensity", "rim_power", "rim_color"], "rim"),
+    "post-blur": ("§6", "a separable gaussian of the screen image with sigma = radius/2 x the first pass's translucency "
+                  "factor (Eq. 4), carried in a second target", ["post_blur_radius"], "translucency"),
 }
 
 
@@ -76,7 +78,9 @@ def render_pictures(ctx=None) -> None:
         sweaty = scene.params.copy()
         sweaty["sweat"] = 0.7  # so the perspiration layer has beads to show
         for layer in LAYERS:
-            write_png(IMAGES / "layers" / f"{layer.name}.png", renderer.render(sweaty, layer=layer.name, size=(320, 320))[..., :3])
+            if not layer.texture_space:
+                write_png(IMAGES / "layers" / f"{layer.name}.png",
+                          renderer.render(sweaty, layer=layer.name, size=(320, 320))[..., :3])
         # per technique: the final image without it, with it, and its layer
         (IMAGES / "techniques").mkdir(exist_ok=True)
         for t in TECHNIQUES:
@@ -86,6 +90,10 @@ def render_pictures(ctx=None) -> None:
             tiles = [renderer.render(p, size=(240, 240))[..., :3] for p in (off, on)]
             tiles.append(renderer.render(on, layer=TECHNIQUE_DOCS[t.name][3], size=(240, 240))[..., :3])
             write_png(IMAGES / "techniques" / f"{t.name}.png", np.concatenate(tiles, axis=1))
+    with Renderer(load_scene(), size=(320, 320)) as renderer:
+        for layer, name in (("texture-space-irradiance", "ts-irradiance"), ("texture-space-blurred", "ts-blurred"),
+                            ("sss-mask", "ts-mask")):
+            write_png(IMAGES / f"{name}.png", renderer.render(layer=layer, pipeline="texture-space", ts_size=512)[..., :3])
     for preset in PRESETS:
         with Renderer(load_scene(preset=preset.name), size=(240, 240)) as renderer:
             write_png(IMAGES / f"preset-{preset.name}.png", renderer.render()[..., :3])
@@ -95,6 +103,13 @@ def render_pictures(ctx=None) -> None:
                 write_png(IMAGES / "lee-perry-smith.png", renderer.render()[..., :3])
         except Exception as exc:  # the scan lives outside the project
             print(f"skipped the real head: {exc}")
+
+
+TS_PICTURES = {"texture-space-irradiance": "ts-irradiance", "texture-space-blurred": "ts-blurred", "sss-mask": "ts-mask"}
+
+
+def layer_picture(name: str) -> str:
+    return f"images/{TS_PICTURES[name]}.png" if name in TS_PICTURES else f"images/layers/{name}.png"
 
 
 def techniques_markdown() -> str:
@@ -114,6 +129,17 @@ def techniques_markdown() -> str:
             "## Presets", "", "| preset | light situation | values it sets |", "| --- | --- | --- |",
             *[f"| `{p.name}` ![{p.name}](images/preset-{p.name}.png) | {p.doc} | "
               f"{', '.join(f'{k}={fmt(v)}' for k, v in p.values.items())} |" for p in PRESETS], "",
+            "## The texture-space pipeline (§6)", "",
+            "`--pipeline texture-space` lights the diffuse term in UV space at `--ts-size` (automatic from the head's "
+            "size on screen), dilates it across UV island borders by continuing the light (no seams), blurs it with a "
+            "separable gaussian whose radius is `ts_blur_mm` millimetres on the skin scaled by the mask (sssFactor and "
+            "translucency), turned into texels by a stretch map, and shades the final image from it, adding the "
+            "specular terms.", "",
+            "| stage | layer |", "| --- | --- |",
+            "| the UV-space light before the blur | `texture-space-irradiance` ![](images/ts-irradiance.png) |",
+            "| after the blur | `texture-space-blurred` ![](images/ts-blurred.png) |",
+            "| the blur mask | `sss-mask` ![](images/ts-mask.png) |", "",
+            *parameter_rows(["ts_blur_mm", "ts_blur_min"]), "",
             "## Every parameter", "", "| parameter | default | range | units | meaning |", "| --- | --- | --- | --- | --- |",
             *parameter_rows([p.name for p in PARAMETERS]), ""]
     return "\n".join(out)
