@@ -152,9 +152,7 @@ def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_
         "[maps]",
         *[f'{kind} = {{ path = "{path}", color_space = "{space}" }}' for kind, (path, space) in sorted(written.items())],
         "",
-        "[techniques]",
-        "bump = false  # the height map's bump is baked into normal.png",
-        "",
+        *(["[techniques]", "bump = false  # the height map's bump is baked into normal.png", ""] if "height" in maps else []),
     ]
     text = "\n".join(line for line in lines if line is not None)
     from ..images import atomic_path
