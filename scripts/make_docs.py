@@ -101,8 +101,30 @@ def render_pictures(ctx=None) -> None:
         try:
             with Renderer(load_scene(LPS_SCENE), size=(480, 480)) as renderer:
                 write_png(IMAGES / "lee-perry-smith.png", renderer.render()[..., :3])
+            render_baked_real_head()
         except Exception as exc:  # the scan lives outside the project
             print(f"skipped the real head: {exc}")
+
+
+def render_baked_real_head() -> None:
+    """README: `dermis bake scene` on the scan, lit from behind (cached after the first run)."""
+    import tempfile
+
+    from dermis.bake.scene_bake import bake_scene
+    from dermis.scene.maps import load_map
+
+    lps = ROOT.parent / "shared" / "assets" / "lee-perry-smith"
+    maps = {"color": load_map("color", lps / "Map-COL.jpg"),
+            "normal": load_map("normal", lps / "Infinite-Level_02_Tangent_SmoothUV.jpg"),
+            "specular": load_map("specular", lps / "Map-SPEC.jpg", "srgb")}
+    with tempfile.TemporaryDirectory() as folder:
+        baked = bake_scene(lps / "LeePerrySmith.glb", Path(folder), maps, uv_origin="bottom-left",
+                           units_per_meter=19.861, size=1024, rays=64)
+        tiles = []
+        for view in ("front", "left"):
+            with Renderer(load_scene(baked.scene_file, preset="backlit", view=view), size=(400, 400)) as renderer:
+                tiles.append(renderer.render()[..., :3])
+        write_png(IMAGES / "lee-perry-smith-backlit.png", np.concatenate(tiles, axis=1))
 
 
 TS_PICTURES = {"texture-space-irradiance": "ts-irradiance", "texture-space-blurred": "ts-blurred", "sss-mask": "ts-mask"}
