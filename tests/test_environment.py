@@ -289,3 +289,18 @@ def test_studio_hdr_renders(studio, ctx):
     assert np.isfinite(lit).all() and lit[..., 3].max() > 0.5
     face = lit[..., 3] > 0.99
     assert np.abs(lit[face, :3] - default[face, :3]).mean() > 0.01
+
+
+def test_an_hdr_is_baked_once_then_read_from_the_cache(tmp_path, monkeypatch):
+    from dermis.bake import environment as env
+    from dermis.images import write_exr
+
+    monkeypatch.setenv("DERMIS_CACHE", str(tmp_path / "cache"))
+    image = tmp_path / "sky.exr"
+    write_exr(image, np.full((16, 32, 3), 0.5, np.float32), half=False)
+    first = env.load_environment(image, cube_size=16, irradiance_size=8)
+    calls = []
+    monkeypatch.setattr(env, "environment_from_image", lambda *a, **k: calls.append(a))
+    second = env.load_environment(image, cube_size=16, irradiance_size=8)
+    assert calls == [] and len(list((tmp_path / "cache").glob("environment-*"))) == 1
+    np.testing.assert_allclose(second.irradiance, first.irradiance, rtol=1e-6)

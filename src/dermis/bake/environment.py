@@ -491,8 +491,24 @@ def load_environment(path, cube_size: int = 128, irradiance_size: int = 32) -> E
     path = Path(path)
     if path.is_dir():
         return _load_folder(path)
+    if path.suffix.lower() in IMAGE_SUFFIXES and path.is_file():
+        # baked once per image content and sizes, then read from the cache (bake/cache.py)
+        from .cache import cache_dir, cache_key
+
+        folder = cache_dir() / f"environment-{cache_key('environment', {'cube': cube_size, 'irr': irradiance_size}, [path])[:32]}"
+        if (folder / "environment.json").is_file():
+            try:
+                return _load_folder(folder)
+            except DermisError:
+                pass  # a damaged entry is baked again
+        cubes = environment_from_image(path, cube_size, irradiance_size)
+        try:
+            save_environment(cubes, folder)
+        except (OSError, DermisError):
+            pass  # a read-only cache only costs time
+        return cubes
     if path.suffix.lower() in IMAGE_SUFFIXES:
-        return environment_from_image(path, cube_size, irradiance_size)
+        return environment_from_image(path, cube_size, irradiance_size)  # raises the missing-file error
     if not path.exists():
         raise DermisError(f"{path}: environment not found (give a baked environment folder or an .hdr/.exr image)")
     raise DermisError(f"{path}: not an environment; give a baked environment folder or an equirectangular .hdr/.exr")
