@@ -20,6 +20,7 @@ from ..scene.camera import Camera, frame_box
 from ..scene.maps import MAP_KINDS
 from ..scene.scene import Scene
 from . import shader_source, uniforms
+from .shader_source import set_uniform
 from .context import renderer_name, shared_context
 from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
@@ -92,6 +93,9 @@ class Renderer:
         self._texture_space: TextureSpace | None = None
         self.profile = False  # True: time every pass (with a GPU sync each) into last_timings
         self.last_timings: dict[str, float] = {}
+        self.last_gpu_timings: dict[str, float] = {}
+        self._queries: dict = {}
+        self.floor = False  # True: every pass with a trivial fragment shader (the raster floor of `dermis bench`)
         self._upload_mesh()
         maps = dict(scene.maps)
         if "perspiration" not in maps:  # a generic, tiling noise serves any head (§4)
@@ -121,6 +125,7 @@ class Renderer:
             depth.repeat_x = depth.repeat_y = False
             self._shadow_maps.append((depth, self.ctx.framebuffer(depth_attachment=depth)))
         self._params_ubo = self.ctx.buffer(reserve=uniforms.BLOCK_FLOATS * 4)
+        self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._frame_ubo = self.ctx.buffer(reserve=4096)
         lo, hi = scene.mesh.bounds()
         self._center = (lo + hi) / 2.0
@@ -150,6 +155,8 @@ class Renderer:
         self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
 
     def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset()):
+        if self.floor and fragment != "shadow.frag":
+            fragment = "floor.frag"  # same passes, same targets, the least shading there can be
         key = (vertex, fragment, defines)
         if key not in self._programs:
             prelude = uniforms.prelude()
@@ -256,17 +263,48 @@ class Renderer:
             self._mesh_vao(program).render()
         ctx.polygon_offset = (0.0, 0.0)
 
+    def _upload_frame(self, params: Params, layer: str):
+        """Write the two uniform blocks, recomputing only what changed since the last frame.
+
+        Camera framing, light resolution and shadow projections depend on the scene's camera
+        and lights, the size and the shadow switch; the parameter block on the values alone.
+        """
+        values = params.values()
+        if values != self._uploaded_values:
+            self._params_ubo.write(uniforms.pack(params))
+            self._uploaded_values = values
+        key = (self.scene.camera, self.scene.lights, self.size, params.enabled("shadows"), layer,
+               self.scene.units_per_meter, id(self.environment))
+        if key != self._frame_key:
+            cam = self.camera()
+            view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
+            lights, projections = frame_lights(self.scene.lights, cam, self._center, self._radius, self.shadow_size,
+                                               params.enabled("shadows"))
+            self._frame_ubo.write(pack_frame(
+                view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
+                shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
+                env_mean=self._env_mean,
+            ))
+            self._frame_key, self._projections = key, projections
+        return self._projections
+
     @contextmanager
     def _pass(self, name: str):
-        """Time one pass when profiling: wait for the GPU before and after (milliseconds)."""
+        """Time one pass when profiling, in milliseconds: GPU time from a timer query where the
+        driver has them (``last_gpu_timings``), and wall time between GPU syncs (``last_timings``)."""
         if not self.profile:
             yield
             return
         self.ctx.finish()
+        query = self._queries.get(name)
+        if query is None:
+            query = self._queries[name] = self.ctx.query(time=True)
         start = time.perf_counter()
-        yield
+        with query:
+            yield
         self.ctx.finish()
         self.last_timings[name] = self.last_timings.get(name, 0.0) + (time.perf_counter() - start) * 1000.0
+        self.last_gpu_timings[name] = self.last_gpu_timings.get(name, 0.0) + query.elapsed / 1e6
 
     def head_height_pixels(self) -> float:
         """How tall the head's bounding sphere is on screen, for the automatic --ts-size."""
@@ -311,7 +349,22 @@ class Renderer:
 
     def render(self, params: Params | None = None, layer: str = "final", encoding: str = "srgb",
                size=None, pipeline: str = "single-pass", ts_size: int | None = None) -> np.ndarray:
-        """Draw one frame; return (H, W, 4), row 0 at the top, alpha = coverage.
+        """Draw one frame and read it back: see :meth:`draw`; returns (H, W, 4), row 0 at the top."""
+        result = self.draw(params, layer, encoding, size, pipeline, ts_size)
+        if isinstance(result, np.ndarray):  # a texture-space layer, already an image
+            return result
+        out, dtype = result
+        with self._pass("readback"):
+            raw = out.read(components=4, dtype=dtype)
+        w, h = self.size
+        image = np.frombuffer(raw, np.uint8 if dtype == "f1" else np.float32).reshape(h, w, 4)
+        return image[::-1].copy()
+
+    def draw(self, params: Params | None = None, layer: str = "final", encoding: str = "srgb",
+             size=None, pipeline: str = "single-pass", ts_size: int | None = None):
+        """Draw one frame on the GPU, up to its encoded output; return (framebuffer, dtype) to read,
+        or, for a texture-space layer, the layer's image. ``render`` reads the frame back as
+        (H, W, 4), row 0 at the top, alpha = coverage.
 
         ``encoding="srgb"`` gives uint8 sRGB-encoded values (for PNG), ``"linear"``
         float32 linear light (for EXR). Data layers (ao, shadow, normals, sss-mask) are
@@ -330,20 +383,11 @@ class Renderer:
         params = params or self.scene.params
         targets = self._ensure_targets()
         ctx = self.ctx
-        cam = self.camera()
-        view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
-        lights, projections = frame_lights(self.scene.lights, cam, self._center, self._radius, self.shadow_size,
-                                           params.enabled("shadows"))
-        self._params_ubo.write(uniforms.pack(params))
-        self._frame_ubo.write(pack_frame(
-            view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
-            shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
-            env_mean=self._env_mean,
-        ))
+        projections = self._upload_frame(params, layer)
         self._params_ubo.bind_to_uniform_block(uniforms.BLOCK_BINDING)
         self._frame_ubo.bind_to_uniform_block(FRAME_BINDING)
 
-        self.last_timings = {}
+        self.last_timings, self.last_gpu_timings = {}, {}
         # --- PASS 1: shadow maps
         if projections:
             with self._pass("shadows"):
@@ -384,7 +428,7 @@ class Renderer:
                 for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
                     fbo.use()
                     hdr.use(location=_OWN_UNITS["t_hdr"])
-                    blur["u_direction"] = direction
+                    set_uniform(blur, "u_direction", direction)
                     self._fullscreen(blur)
                     hdr = texture
 
@@ -394,21 +438,17 @@ class Renderer:
         with self._pass("output"):
             out.use()
             post = self._program("fullscreen.vert", "post_output.frag")
-            post["u_encode"] = _ENCODE_MODE[mode]
+            set_uniform(post, "u_encode", _ENCODE_MODE[mode])
             hdr.use(location=_OWN_UNITS["t_hdr"])
             self._fullscreen(post)
-        dtype = "f1" if encoding == "srgb" else "f4"
-        with self._pass("readback"):
-            raw = out.read(components=4, dtype=dtype)
-        w, h = self.size
-        image = np.frombuffer(raw, np.uint8 if dtype == "f1" else np.float32).reshape(h, w, 4)
-        return image[::-1].copy()
+        return out, ("f1" if encoding == "srgb" else "f4")
 
     def release(self) -> None:
         if self._targets is not None:
             self._release_targets()
         if self._texture_space is not None:
             self._texture_space.release()
+        self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_irradiance, self._env_radiance]
         for depth, fbo in self._shadow_maps:

@@ -63,3 +63,9 @@ def build(name: str, defines: dict[str, object] | None = None, prelude: str = ""
     lines.append("#line 1")
     lines.append(expand(name))
     return "\n".join(lines) + "\n"
+
+
+def set_uniform(program, name: str, value) -> None:
+    """Set a uniform the program declares; the compiler drops unused ones (and the raster floor has none)."""
+    if name in program:
+        program[name].value = value

@@ -16,6 +16,8 @@ import math
 
 import numpy as np
 
+from .shader_source import set_uniform
+
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
 DILATE_TEXELS = 4
 
@@ -69,20 +71,20 @@ class TextureSpace:
         self.fbo_dilated.use()
         self.light.use(location=units["t_ts_light"])
         self.aux.use(location=units["t_ts_mask"])
-        dilate_program["u_radius"] = DILATE_TEXELS
+        set_uniform(dilate_program, "u_radius", DILATE_TEXELS)
         renderer._fullscreen(dilate_program)
 
     def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
         """PASS TS-3: the spatially varying separable blur of the dilated light, u then v."""
         self.ctx.viewport = (0, 0, self.size, self.size)
-        blur_program["u_radius_mm"] = float(radius_mm)
-        blur_program["u_radius_min"] = float(radius_min)
+        set_uniform(blur_program, "u_radius_mm", float(radius_mm))
+        set_uniform(blur_program, "u_radius_min", float(radius_min))
         self.dilated_aux.use(location=units["t_ts_mask"])
         for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
                                        (self.half, self.fbo_blurred, (0.0, 1.0))):
             fbo.use()
             source.use(location=units["t_ts_light"])
-            blur_program["u_direction"] = direction
+            set_uniform(blur_program, "u_direction", direction)
             renderer._fullscreen(blur_program)
 
     def read(self, which: str) -> np.ndarray:
