@@ -168,9 +168,14 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
 from .cli_bake import bake_app  # noqa: E402  (the bake commands need `fail` and `err` above)
 
 app.add_typer(bake_app, name="bake")
+
 from .cli_bench import bench  # noqa: E402
 
 app.command()(bench)
+
+from .cli_view import view  # noqa: E402
+
+app.command()(view)
 
 
 def main() -> None:

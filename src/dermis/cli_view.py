@@ -1,0 +1,90 @@
+"""``dermis view``: the interactive viewer, on the same renderer and scene flags as ``dermis render``."""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.markup import escape
+
+from .cli import (DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt, UnitsOpt, UvOpt,
+                  ViewOpt, _scene_from_flags, fail, parse_size)
+from .errors import DermisError
+from .params import ParamError
+
+VIEWER_MODULES = ("moderngl_window", "imgui_bundle")  # and glfw for a real window
+INSTALL = 'pip install "dermis[viewer]"'
+
+
+def _missing_dependency(headless: bool) -> str | None:
+    """What of the viewer's optional packages cannot be imported, and why; None: all there."""
+    for name in VIEWER_MODULES + (() if headless else ("glfw",)):
+        try:
+            importlib.import_module(name)
+        except ImportError as exc:
+            return f"'{name}' ({' '.join(str(exc).split()) or 'not installed'})"
+    return None
+
+
+def view(
+    source: SceneArg = None,
+    size: Annotated[str, typer.Option("--size", help="window size, WIDTHxHEIGHT")] = "1280x720",
+    maps: MapOpt = None,
+    uv_origin: UvOpt = None,
+    units_per_meter: UnitsOpt = None,
+    sets: SetOpt = None,
+    view: ViewOpt = None,
+    layer: Annotated[str, typer.Option("--layer", help="the layer shown first; `dermis info` lists them")] = "final",
+    enable: EnableOpt = None,
+    disable: DisableOpt = None,
+    preset: PresetOpt = None,
+    environment: EnvironmentOpt = None,
+    pipeline: Annotated[str, typer.Option("--pipeline", help="single-pass | texture-space (§6)")] = "single-pass",
+    ts_size: Annotated[Optional[int], typer.Option("--ts-size", help="texture-space lighting resolution; default: from the head's size on screen")] = None,
+    headless: Annotated[bool, typer.Option("--headless", help="no window: the same viewer, offscreen (EGL)")] = False,
+    frames: Annotated[Optional[int], typer.Option("--frames", help="draw N frames, then exit (headless: 1 unless given)")] = None,
+    screenshot: Annotated[Optional[Path], typer.Option("--screenshot", help="save the last frame as this PNG, then exit")] = None,
+    with_ui: Annotated[bool, typer.Option("--with-ui", help="the screenshot shows the panel too")] = False,
+):
+    """Open the interactive viewer: orbit the head, a control for every parameter, shader hot reload."""
+    try:
+        from .params import check_layer
+        from .render.renderer import check_pipeline, check_ts_size
+
+        dims = parse_size(size)
+        check_layer(layer)
+        check_pipeline(pipeline)
+        if ts_size is not None:
+            check_ts_size(ts_size)
+        if frames is not None and frames < 1:
+            raise DermisError(f"--frames {frames}: draw at least one frame")
+        if screenshot is not None:
+            if screenshot.suffix.lower() != ".png":
+                raise DermisError(f"--screenshot {screenshot}: the viewer saves PNG; name it .png")
+            if not screenshot.parent.exists():
+                raise DermisError(f"{screenshot}: the folder {screenshot.parent} does not exist; create it first")
+            if frames is None:
+                frames = 1
+        if headless and frames is None:
+            frames = 1
+        missing = _missing_dependency(headless)
+        if missing:
+            raise DermisError(f"the viewer needs the optional package {missing}: {INSTALL}")
+        from .viewer.app import Viewer, check_display, open_window
+
+        if not headless:
+            check_display()  # before a long scene load
+        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
+                                  environment)
+        window = open_window(dims, headless=headless, title=f"dermis - {scene.source}")
+        try:
+            viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size)
+        except BaseException:
+            window.destroy()
+            raise
+        with viewer:
+            viewer.run(frames=frames, screenshot=screenshot, with_ui=with_ui)
+    except (DermisError, ParamError) as exc:
+        raise fail(escape(str(exc))) from None

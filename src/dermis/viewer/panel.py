@@ -1,0 +1,281 @@
+"""The viewer's Dear ImGui panel, generated from the one parameter table (dermis.params).
+
+Every parameter gets a slider with its own range (a colour picker for colours), every
+technique a checkbox, and the layers, pipelines and presets come from the same table:
+no parameter, technique or layer name is written here. The widgets only call the
+viewer's methods (set_param, set_technique, set_layer, ...), the one code path that
+changes what is drawn.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from imgui_bundle import imgui
+
+from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES, Parameter
+from ..render.texture_space import MAX_TS_SIZE, MIN_TS_SIZE
+from .camera import VIEW_ORDER
+
+PANEL_WIDTH = 430
+LABEL_WIDTH = 170  # room right of each slider for the parameter's name
+TS_SIZES = tuple(2 ** k for k in range(4, 14) if MIN_TS_SIZE <= 2 ** k <= MAX_TS_SIZE)
+RED = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
+YELLOW = imgui.ImVec4(1.0, 0.85, 0.4, 1.0)
+GREY = imgui.ImVec4(0.65, 0.65, 0.65, 1.0)
+
+
+@dataclass(frozen=True)
+class Control:
+    """One generated control: ``kind`` is slider, color, technique, layer, pipeline or preset."""
+
+    kind: str
+    name: str
+    doc: str = ""
+
+
+def parameter_control(p: Parameter) -> Control:
+    return Control("color" if p.kind == "color" else "slider", p.name, p.doc)
+
+
+def controls() -> tuple[Control, ...]:
+    """Every control the panel draws for the parameter table, in the panel's order."""
+    return (
+        *(Control("layer", layer.name, layer.doc) for layer in LAYERS),
+        *(Control("pipeline", name) for name in PIPELINES),
+        *(Control("preset", p.name, p.doc) for p in PRESETS),
+        *(parameter_control(p) for p in PARAMETERS),
+        *(Control("technique", t.name, t.doc) for t in TECHNIQUES),
+    )
+
+
+def slider_flags(p: Parameter) -> int:
+    """Logarithmic for ranges spanning orders of magnitude (exponents); always clamped to the range."""
+    flags = imgui.SliderFlags_.always_clamp
+    if p.min > 0 and p.max / p.min >= 50:
+        flags |= imgui.SliderFlags_.logarithmic
+    return flags
+
+
+def slider_format(p: Parameter) -> str:
+    span = p.max - p.min
+    return "%.1f" if span >= 100 else "%.2f" if span >= 10 else "%.3f"
+
+
+def tooltip(p: Parameter) -> str:
+    units = f" {p.units}" if p.units else ""
+    default = ", ".join(f"{c:g}" for c in p.default) if p.kind == "color" else f"{p.default:g}"
+    return f"{p.doc}\nrange {p.min:g} to {p.max:g}{units}, default {default}\nright-click: reset to the default"
+
+
+class Panel:
+    """Draws the panel for a :class:`dermis.viewer.app.Viewer` inside an ImGui frame."""
+
+    def __init__(self, viewer):
+        self.viewer = viewer
+        self.path_text = ""
+        self.filter_text = ""
+        # what the last draw submitted: (kind, name) -> screen rect (x0, y0, x1, y1); for hit tests and tests
+        self.drawn: dict[tuple[str, str], tuple[float, float, float, float]] = {}
+        self.combo_items: dict[str, tuple[str, ...]] = {}
+        self.rect = (0.0, 0.0, 0.0, 0.0)
+
+    # --- helpers -----------------------------------------------------------------------------
+    def _record(self, kind: str, name: str, frame_width: float | None = None) -> None:
+        """Keep the last item's rect; ``frame_width``: only its frame (a slider's, without the label)."""
+        lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+        x1 = lo.x + frame_width if frame_width is not None else hi.x
+        self.drawn[(kind, name)] = (lo.x, lo.y, x1, hi.y)
+
+    def contains(self, x: float, y: float) -> bool:
+        x0, y0, x1, y1 = self.rect
+        return x0 <= x < x1 and y0 <= y < y1
+
+    def _combo(self, label: str, items: tuple[str, ...], current: str, docs=None) -> str | None:
+        self.combo_items[label] = items
+        index = items.index(current) if current in items else 0
+        changed, index = imgui.combo(label, index, list(items))
+        if docs and imgui.is_item_hovered():
+            imgui.set_tooltip(docs.get(items[index], ""))
+        return items[index] if changed else None
+
+    # --- the panel ---------------------------------------------------------------------------
+    def draw(self) -> None:
+        v = self.viewer
+        self.drawn = {}
+        width, height = v.window.size
+        imgui.set_next_window_pos((0.0, 0.0), imgui.Cond_.always)
+        imgui.set_next_window_size((float(min(PANEL_WIDTH, width)), float(height)), imgui.Cond_.always)
+        flags = (imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
+                 | imgui.WindowFlags_.no_saved_settings)
+        imgui.begin("dermis", None, flags)
+        pos, size = imgui.get_window_pos(), imgui.get_window_size()
+        self.rect = (pos.x, pos.y, pos.x + size.x, pos.y + size.y)
+        imgui.push_item_width(-LABEL_WIDTH)
+        self._status()
+        self._view()
+        self._light()
+        self._parameters()
+        self._techniques()
+        self._scene()
+        imgui.pop_item_width()
+        imgui.end()
+
+    def _status(self) -> None:
+        v = self.viewer
+        w, h = v.renderer.size
+        imgui.text(f"{v.fps:5.1f} fps   render {v.render_ms:7.1f} ms   {w}x{h}   renders {v.renders}")
+        if v.timings:
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text_colored(GREY, "passes (ms): " + "   ".join(f"{name} {ms:.1f}" for name, ms in v.timings.items()))
+            imgui.pop_text_wrap_pos()
+        if v.error:
+            imgui.text_colored(RED, "render failed; showing the last good image:")
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text_colored(RED, v.error)
+            imgui.pop_text_wrap_pos()
+        if v.status:
+            imgui.text_colored(YELLOW, v.status)
+
+    def _view(self) -> None:
+        v = self.viewer
+        if not imgui.collapsing_header("View", imgui.TreeNodeFlags_.default_open):
+            return
+        for i, name in enumerate(VIEW_ORDER):
+            if i:
+                imgui.same_line()
+            if imgui.button(f"{name} ({i + 1})"):
+                v.set_view(name)
+            self._record("view", name)
+        imgui.same_line()
+        if imgui.button("reset (R)"):
+            v.reset_camera()
+        imgui.push_text_wrap_pos(0.0)
+        imgui.text_colored(GREY, "left drag: orbit   wheel: zoom   right/middle drag: pan   shift+left drag: key light")
+        imgui.pop_text_wrap_pos()
+        layer = self._combo("layer", LAYER_NAMES, v.layer, {layer.name: layer.doc for layer in LAYERS})
+        self._record("layer", "layer")
+        if layer is not None:
+            v.set_layer(layer)
+        pipeline = self._combo("pipeline", PIPELINES, v.pipeline)
+        self._record("pipeline", "pipeline")
+        if pipeline is not None:
+            v.set_pipeline(pipeline)
+        sizes = ("auto", *(str(s) for s in sorted({*TS_SIZES, *([v.ts_size] if v.ts_size else [])})))
+        ts = self._combo("ts-size", sizes, str(v.ts_size) if v.ts_size else "auto")
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("texture-space lighting resolution (texture-space pipeline); auto: from the head's size on screen")
+        if ts is not None:
+            v.set_ts_size(None if ts == "auto" else int(ts))
+        if imgui.button("screenshot (P)"):
+            v.request_screenshot()
+        imgui.same_line()
+        if imgui.button("with panel (shift+P)"):
+            v.request_screenshot(with_ui=True)
+        imgui.same_line()
+        if imgui.button("hide panel (H)"):
+            v.show_ui = False
+
+    def _light(self) -> None:
+        v = self.viewer
+        if not imgui.collapsing_header("Light", imgui.TreeNodeFlags_.default_open):
+            return
+        for i, p in enumerate(PRESETS):
+            if i:
+                imgui.same_line()
+            if imgui.button(p.name):
+                v.apply_preset(p.name)
+            self._record("preset", p.name)
+            if imgui.is_item_hovered():
+                imgui.set_tooltip(p.doc)
+        key = v.key_light()
+        if key is None:
+            imgui.text_colored(GREY, "the scene has no lights")
+            return
+        azimuth, elevation = v.key_light_angles()
+        frame_width = imgui.calc_item_width()
+        changed_a, azimuth = imgui.slider_float("key azimuth", azimuth, -180.0, 180.0, "%.0f deg")
+        self._record("light", "azimuth", frame_width)
+        changed_e, elevation = imgui.slider_float("key elevation", elevation, -89.0, 89.0, "%.0f deg")
+        self._record("light", "elevation", frame_width)
+        if changed_a or changed_e:
+            v.set_key_light(azimuth, elevation)
+        changed, intensity = imgui.slider_float("key intensity", float(key.intensity), 0.0, 20.0, "%.2f",
+                                                imgui.SliderFlags_.always_clamp)
+        if changed:
+            v.set_key_light(intensity=intensity)
+        if imgui.button("scene lights"):
+            v.reset_lights()
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("back to the scene's own lights")
+        imgui.same_line()
+        imgui.text_colored(GREY, f"key: {key.type}, {key.space} space; {len(v.renderer.scene.lights)} lights")
+
+    def _parameters(self) -> None:
+        v = self.viewer
+        if not imgui.collapsing_header("Parameters", imgui.TreeNodeFlags_.default_open):
+            return
+        _, self.filter_text = imgui.input_text("filter", self.filter_text)
+        imgui.same_line()
+        if imgui.button("reset all"):
+            v.reset_params()
+        needle = self.filter_text.strip().lower()
+        params = v.params
+        for p in PARAMETERS:
+            if needle and needle not in p.name and needle not in p.doc.lower():
+                continue
+            value = params[p.name]
+            frame_width = imgui.calc_item_width()
+            if p.kind == "color":
+                changed, rgb = imgui.color_edit3(p.name, list(value), imgui.ColorEditFlags_.float)
+                new = tuple(min(p.max, max(p.min, float(c))) for c in rgb)
+            else:
+                changed, new = imgui.slider_float(p.name, float(value), p.min, p.max, slider_format(p), slider_flags(p))
+                new = min(p.max, max(p.min, float(new)))
+            self._record(parameter_control(p).kind, p.name, frame_width)
+            if imgui.is_item_hovered():
+                imgui.set_tooltip(tooltip(p))
+            if imgui.is_item_clicked(imgui.MouseButton_.right):
+                changed, new = True, p.default
+            if changed:
+                v.set_param(p.name, new)
+
+    def _techniques(self) -> None:
+        v = self.viewer
+        if not imgui.collapsing_header("Techniques", imgui.TreeNodeFlags_.default_open):
+            return
+        column = imgui.get_content_region_avail().x / 2.0
+        for i, t in enumerate(TECHNIQUES):
+            if i % 2:
+                imgui.same_line(column)
+            changed, on = imgui.checkbox(t.name, v.params.enabled(t.name))
+            self._record("technique", t.name)
+            if imgui.is_item_hovered():
+                maps = f"\nreads: {', '.join(t.maps)}" if t.maps else ""
+                imgui.set_tooltip(t.doc + maps)
+            if changed:
+                v.set_technique(t.name, on)
+
+    def _scene(self) -> None:
+        v = self.viewer
+        if not imgui.collapsing_header("Scene and shaders", imgui.TreeNodeFlags_.default_open):
+            return
+        imgui.text_wrapped(f"scene: {v.renderer.scene.source}")
+        _, self.path_text = imgui.input_text("path", self.path_text)
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("a mesh (.glb/.gltf/.obj) or a scene file (.toml); empty: the default head")
+        imgui.same_line()
+        if imgui.button("Load"):
+            v.load(self.path_text)
+        self._record("load", "load")
+        if v.load_error:
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text_colored(RED, v.load_error)
+            imgui.pop_text_wrap_pos()
+        for notice in v.renderer.scene.notices:
+            imgui.push_text_wrap_pos(0.0)
+            imgui.text_colored(GREY, notice)
+            imgui.pop_text_wrap_pos()
+        imgui.text_wrapped(f"shaders (hot reload): {v.shader_folder}")
+        if v.reloads:
+            imgui.text_colored(GREY, f"reloaded {v.reloads} time(s)")

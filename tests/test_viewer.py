@@ -1,0 +1,401 @@
+"""`dermis view`: the viewer driven headless through its own input methods, its generated panel,
+shader hot reload, the command line, and one real GLFW window under Xvfb."""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("moderngl_window", reason="the viewer extra is not installed: pip install -e '.[viewer]'")
+pytest.importorskip("imgui_bundle", reason="the viewer extra is not installed: pip install -e '.[viewer]'")
+
+from typer.testing import CliRunner  # noqa: E402
+
+from dermis.cli import app  # noqa: E402
+from dermis.params import LAYER_NAMES, PARAMETERS, PIPELINES, PRESET_NAMES, TECHNIQUES  # noqa: E402
+
+SIZE = (640, 480)  # the panel is 430 wide: the head's image shows right of it
+IMAGE_XY = (560, 240)  # a point on the image, outside the panel
+runner = CliRunner()
+
+
+def changed(a, b, pixels=200, level=3):
+    """At least ``pixels`` pixels of two uint8 images differ by more than ``level`` in some channel."""
+    if a.shape != b.shape:
+        return True
+    diff = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1)
+    return int((diff > level).sum()) >= pixels
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    from dermis.scene.scene import load_scene
+    from dermis.viewer.app import Viewer, open_window
+
+    v = Viewer(open_window(SIZE, headless=True), load_scene())
+    v.frame()
+    yield v
+    v.close()
+
+
+@pytest.fixture
+def fresh(viewer):
+    """The module's viewer back at its start: camera, parameters, techniques, layer, lights; one frame drawn."""
+    from dermis.params import TECHNIQUES as TECHS
+
+    viewer.reset_camera()
+    viewer.reset_params()
+    for t in TECHS:
+        viewer.params.set_technique(t.name, t.default)
+    viewer.set_pipeline("single-pass")
+    viewer.set_layer("final")
+    viewer.reset_lights()
+    viewer.show_ui = True
+    viewer.frame()
+    viewer.frame()  # a second frame: the panel's rects settle
+    assert viewer.error is None, viewer.error
+    return viewer
+
+
+def drag(v, start, delta, button=None, modifiers=None, steps=4):
+    button = button or v.window.mouse.left
+    x, y = start
+    v.mouse_position_event(x, y, 0, 0)  # the pointer gets there first, as with a real mouse
+    v.frame()
+    v.mouse_press_event(x, y, button, modifiers)
+    for _ in range(steps):
+        dx, dy = delta[0] / steps, delta[1] / steps
+        x, y = x + dx, y + dy
+        v.mouse_drag_event(x, y, dx, dy)
+    v.mouse_release_event(x, y, button)
+
+
+def scroll_into_view(v, key):
+    """Wheel the panel (real ImGui scrolling) until the widget ``key`` is inside the window; its rect."""
+    for _ in range(40):
+        x0, y0, x1, y1 = v.panel.drawn[key]
+        if y0 >= 0 and y1 <= v.window.height:
+            return x0, y0, x1, y1
+        v.mouse_position_event(100, v.window.height / 2, 0, 0)
+        v.mouse_scroll_event(0, 1 if y0 < 0 else -1)
+        v.frame()
+    raise AssertionError(f"{key} never scrolled into view")
+
+
+def click(v, key, fx=0.5):
+    """A real ImGui click at ``fx`` across a widget's rect (press and release on separate frames)."""
+    x0, y0, x1, y1 = scroll_into_view(v, key)
+    x, y = x0 + (x1 - x0) * fx, (y0 + y1) / 2
+    v.mouse_position_event(x, y, 0, 0)
+    v.frame()
+    v.mouse_press_event(x, y, v.window.mouse.left)
+    v.frame()
+    v.mouse_release_event(x, y, v.window.mouse.left)
+    v.frame()  # a checkbox toggles on release, in this frame's panel
+    v.frame()  # and the next frame renders what changed
+
+
+class Shift:
+    shift, ctrl, alt = True, False, False
+
+
+# --- the panel is the parameter table ----------------------------------------------------------------
+def test_panel_lists_exactly_the_parameter_table(fresh):
+    from dermis.viewer.panel import controls
+
+    drawn = list(fresh.panel.drawn)
+    assert [n for k, n in drawn if k in ("slider", "color")] == [p.name for p in PARAMETERS]
+    assert {n for k, n in drawn if k == "color"} == {p.name for p in PARAMETERS if p.kind == "color"}
+    assert [n for k, n in drawn if k == "technique"] == [t.name for t in TECHNIQUES]
+    assert [n for k, n in drawn if k == "preset"] == list(PRESET_NAMES)
+    assert fresh.panel.combo_items["layer"] == LAYER_NAMES
+    assert fresh.panel.combo_items["pipeline"] == PIPELINES
+    assert fresh.panel.combo_items["ts-size"][0] == "auto"
+    generated = controls()
+    assert [c.name for c in generated if c.kind in ("slider", "color")] == [p.name for p in PARAMETERS]
+    assert [c.name for c in generated if c.kind == "layer"] == list(LAYER_NAMES)
+    # the panel's source names no parameter, technique or layer by hand
+    source = (Path(__file__).parents[1] / "src/dermis/viewer/panel.py").read_text()
+    for name in [p.name for p in PARAMETERS] + [t.name for t in TECHNIQUES] + list(LAYER_NAMES[1:]):
+        assert f'"{name}"' not in source, name
+
+
+def test_a_slider_click_sets_the_parameter_and_changes_the_image(fresh):
+    name = PARAMETERS[0].name  # the first slider: at the top of the parameter list
+    before, renders = fresh.image.copy(), fresh.renders
+    click(fresh, ("slider", name), fx=0.8)
+    p = PARAMETERS[0]
+    assert fresh.params[name] > p.default + 0.4 * (p.max - p.default), fresh.params[name]
+    assert fresh.renders > renders
+    assert changed(before, fresh.image)
+
+
+def test_a_technique_checkbox_click_toggles_it_and_changes_the_image(fresh):
+    name = "specular"
+    before = fresh.image.copy()
+    click(fresh, ("technique", name), fx=0.05)
+    assert fresh.params.enabled(name) is False
+    assert changed(before, fresh.image)
+
+
+def test_a_parameter_through_the_panel_path_changes_the_image(fresh):
+    before = fresh.image.copy()
+    fresh.set_param("specular_tint", (1.0, 0.0, 0.0))  # what the colour picker calls
+    fresh.set_param("specular_intensity", 4.0)
+    fresh.frame()
+    assert changed(before, fresh.image)
+    fresh.set_param("specular_power", 1e6)  # out of range: refused, shown, nothing breaks
+    assert "out of range" in fresh.status and fresh.params["specular_power"] != 1e6
+
+
+def test_orbit_drag_changes_the_image_and_idle_frames_do_not_render(fresh):
+    before, renders = fresh.image.copy(), fresh.renders
+    for _ in range(3):
+        fresh.frame()
+    assert fresh.renders == renders, "an idle viewer must not render again"
+    yaw = fresh.orbit.yaw
+    drag(fresh, IMAGE_XY, (60, 0))
+    fresh.frame()
+    assert fresh.orbit.yaw != yaw
+    assert fresh.renders == renders + 1
+    assert changed(before, fresh.image)
+    # a drag that starts on the panel moves the panel's widgets, never the camera
+    yaw = fresh.orbit.yaw
+    drag(fresh, (200, 700 if SIZE[1] > 700 else SIZE[1] - 5), (60, 0))
+    assert fresh.orbit.yaw == yaw
+
+
+def test_zoom_pan_views_and_reset(fresh):
+    from dermis.viewer.camera import view_yaw
+
+    start = fresh.orbit.position().copy()
+    fresh.mouse_position_event(*IMAGE_XY, 0, 0)
+    fresh.mouse_scroll_event(0, 2)
+    assert fresh.orbit.distance < np.linalg.norm(start - fresh.orbit.target)
+    target = fresh.orbit.target.copy()
+    drag(fresh, IMAGE_XY, (30, 10), button=fresh.window.mouse.right)
+    assert not np.allclose(target, fresh.orbit.target)
+    keys = fresh.keys
+    fresh.key_event(keys.NUMBER_2, keys.ACTION_PRESS, fresh.window.modifiers)  # left
+    assert math.isclose(fresh.orbit.yaw, view_yaw("left"), abs_tol=1e-6)
+    fresh.key_event(keys.R, keys.ACTION_PRESS, fresh.window.modifiers)
+    assert np.allclose(fresh.orbit.position(), start)
+    fresh.frame()
+    spec = fresh.renderer.scene.camera
+    assert np.allclose(spec.position, start) and spec.target is not None
+
+
+def test_shift_drag_moves_the_key_light(fresh):
+    before = fresh.image.copy()
+    vector = fresh.renderer.scene.lights[0].vector
+    drag(fresh, IMAGE_XY, (-120, 0), modifiers=Shift)
+    fresh.frame()
+    assert fresh.renderer.scene.lights[0].vector != vector
+    assert changed(before, fresh.image)
+    fresh.set_key_light(azimuth=0.0, elevation=0.0)
+    az, el = fresh.key_light_angles()
+    assert abs(az) < 1e-6 and abs(el) < 1e-6
+
+
+def test_layer_pipeline_and_preset_switches(fresh):
+    before = fresh.image.copy()
+    fresh.set_layer("normals")
+    fresh.frame()
+    assert changed(before, fresh.image)
+    fresh.set_layer("texture-space-blurred")  # belongs to the texture-space pipeline: switched to it
+    assert fresh.pipeline == "texture-space"
+    fresh.set_ts_size(128)
+    fresh.frame()
+    assert fresh.error is None, fresh.error
+    assert fresh.image.shape[:2] == (128, 128)
+    fresh.set_pipeline("single-pass")
+    assert fresh.layer == "final"
+    lights = fresh.renderer.scene.lights
+    fresh.apply_preset("backlit")
+    fresh.frame()
+    assert fresh.renderer.scene.lights != lights
+    assert fresh.timings and all(ms >= 0 for ms in fresh.timings.values())
+
+
+def test_screenshot_key_saves_the_render_and_with_the_panel(fresh, tmp_path, monkeypatch):
+    from PIL import Image
+
+    monkeypatch.chdir(tmp_path)
+    keys = fresh.keys
+    fresh.key_event(keys.P, keys.ACTION_PRESS, fresh.window.modifiers)
+    fresh.key_event(keys.F12, keys.ACTION_PRESS, Shift)
+    fresh.frame()
+    shots = sorted(tmp_path.glob("dermis-*.png"))
+    assert len(shots) == 2
+    plain, with_panel = (np.asarray(Image.open(p)) for p in shots)
+    assert plain.shape == with_panel.shape == (SIZE[1], SIZE[0], 3)
+    assert np.array_equal(plain, fresh.image[..., :3])
+    assert changed(plain[:, :300, :3], with_panel[:, :300, :3])  # the panel
+    assert np.array_equal(plain[:, 500:, :3], with_panel[:, 500:, :3])  # the image right of it, exactly
+
+
+def test_shader_hot_reload_shows_compile_errors_and_recovers(fresh, tmp_path, monkeypatch):
+    from dermis.render import shader_source
+    from dermis.viewer.hot_reload import drop_programs
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(Path(str(shader_source.shader_dir())), shaders)
+    monkeypatch.setattr(shader_source, "_shader_dir_override", str(shaders))
+    try:
+        fresh.reload_shaders()
+        fresh.frame()
+        assert fresh.error is None, fresh.error
+        good, renders = fresh.image.copy(), fresh.renders
+        skin = shaders / "skin.frag"
+        text = skin.read_text()
+        skin.write_text(text + "\nthis is not GLSL;\n")
+        assert fresh.watcher.poll(force=True)
+        fresh.reload_shaders()
+        fresh.frame()
+        assert fresh.error and "GLSL compile failed" in fresh.error
+        assert fresh.renders == renders and np.array_equal(fresh.image, good)  # the last good image stays
+        fresh.frame()  # and the viewer keeps drawing
+        skin.write_text(text)
+        assert fresh.watcher.poll(force=True)
+        fresh.reload_shaders()
+        fresh.frame()
+        assert fresh.error is None, fresh.error
+        assert fresh.renders == renders + 1
+    finally:
+        monkeypatch.undo()
+        drop_programs(fresh.renderer)
+        fresh.watcher.poll(force=True)
+        fresh.changed()
+
+
+def test_watcher_polls_at_most_once_a_second():
+    from dermis.viewer.hot_reload import ShaderWatcher
+
+    now = [100.0]
+    watcher = ShaderWatcher(clock=lambda: now[0])
+    assert watcher.poll() is False  # too soon
+    now[0] += 1.5
+    assert watcher.poll() is False  # nothing changed
+
+
+def test_load_from_the_panel(fresh, tmp_path):
+    renderer = fresh.renderer
+    fresh.load(str(tmp_path / "missing.glb"))
+    assert "file not found" in fresh.load_error and fresh.renderer is renderer
+    obj = tmp_path / "quad.obj"
+    obj.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n")
+    fresh.load(str(obj))
+    try:
+        assert fresh.load_error is None and fresh.renderer is not renderer
+        fresh.frame()
+        assert fresh.error is None, fresh.error
+        assert "quad.obj" in fresh.renderer.scene.source
+    finally:
+        fresh.load("")  # back to the default head for the other tests
+    assert fresh.renderer.scene.source == "default head"
+
+
+def test_orbit_math_round_trips():
+    from dermis.viewer.camera import Orbit, light_angles, light_vector
+
+    orbit = Orbit.looking((1.0, 2.0, 3.0), (0.0, 0.5, 0.0))
+    assert np.allclose(orbit.position(), (1.0, 2.0, 3.0))
+    orbit.rotate(0, 10_000)
+    assert orbit.pitch < math.pi / 2  # clamped short of the pole
+    for _ in range(100):
+        orbit.zoom(5)
+    assert orbit.distance >= orbit.min_distance
+    for az, el in ((0, 0), (90, 30), (-135, -60)):
+        assert np.allclose(light_angles(light_vector(az, el)), (az, el))
+
+
+# --- the command line ----------------------------------------------------------------------------------
+def test_headless_screenshot_is_the_render_of_dermis_render(tmp_path):
+    from PIL import Image
+
+    shot, ui, rendered = tmp_path / "view.png", tmp_path / "view-ui.png", tmp_path / "render.png"
+    args = ["--size", "200x150", "--set", "sweat=0.5", "--disable", "rim"]
+    result = runner.invoke(app, ["view", "--headless", "--frames", "2", "--screenshot", str(shot), *args])
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, ["view", "--headless", "--screenshot", str(ui), "--with-ui", *args])
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, ["render", "--out", str(rendered), *args])
+    assert result.exit_code == 0, result.output
+    a, b, c = (np.asarray(Image.open(p)) for p in (shot, ui, rendered))
+    assert a.shape == (150, 200, 3)
+    assert np.array_equal(a, c), "the viewer draws with the renderer of `dermis render`"
+    assert b.shape == c.shape
+    assert changed(a[..., :3], b[..., :3])
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="X11/Wayland displays are a Linux matter")
+def test_no_display_is_one_line_and_exit_2(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    result = runner.invoke(app, ["view"])
+    assert result.exit_code == 2, result.output
+    text = " ".join(result.output.split())
+    assert "error: no display: use --headless, or run under a virtual X server (xvfb-run dermis view)" in text
+    assert "Traceback" not in text
+
+
+def test_missing_viewer_dependency_is_one_line(monkeypatch):
+    monkeypatch.setitem(sys.modules, "imgui_bundle", None)
+    result = runner.invoke(app, ["view", "--headless"])
+    assert result.exit_code == 2, result.output
+    assert 'pip install "dermis[viewer]"' in " ".join(result.output.split())
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--frames", "0"], "at least one frame"),
+    (["--screenshot", "shot.jpg"], "PNG"),
+    (["--layer", "nope"], "unknown layer"),
+    (["--set", "nope=1"], "unknown parameter"),
+])
+def test_bad_view_flags(args, fragment):
+    result = runner.invoke(app, ["view", "--headless", *args])
+    assert result.exit_code == 2, result.output
+    assert fragment in " ".join(result.output.split())
+
+
+# --- a real window ---------------------------------------------------------------------------------------
+@pytest.fixture
+def xvfb():
+    """A private Xvfb display; skipped where Xvfb is not installed."""
+    if not shutil.which("Xvfb"):
+        pytest.skip("Xvfb is not installed (apt-get install xvfb): no window test")
+    read, write = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+                              pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write)
+    with os.fdopen(read) as f:
+        number = f.readline().strip()
+    if not number:
+        server.kill()
+        pytest.fail("Xvfb did not start")
+    yield f":{number}"
+    server.terminate()
+    server.wait(timeout=10)
+
+
+def test_glfw_window_under_xvfb_draws_and_saves(tmp_path, xvfb):
+    from PIL import Image
+
+    shot = tmp_path / "window.png"
+    env = {**os.environ, "DISPLAY": xvfb}
+    env.pop("WAYLAND_DISPLAY", None)
+    result = subprocess.run([sys.executable, "-m", "dermis", "view", "--size", "800x400", "--frames", "3",
+                             "--screenshot", str(shot), "--with-ui"], env=env, capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
+    image = np.asarray(Image.open(shot))
+    assert image.shape == (400, 800, 3)
+    panel, head = image[:, :400, :3], image[:, 450:, :3]
+    assert panel.std() > 10 and head.std() > 1, "the window shows the panel and the render"
