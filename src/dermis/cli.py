@@ -169,6 +169,11 @@ from .cli_bake import bake_app  # noqa: E402  (the bake commands need `fail` and
 
 app.add_typer(bake_app, name="bake")
 
+from .cli_reference import compare, reference  # noqa: E402
+
+app.command()(reference)
+app.command()(compare)
+
 from .cli_bench import bench  # noqa: E402
 
 app.command()(bench)

@@ -1,0 +1,209 @@
+"""The canonical scenes the real-time techniques are measured on, built in code (no data files).
+
+Four shapes, each under three lights, named ``SHAPE-LIGHT`` (for example ``sphere-back``):
+
+* ``sphere``: a ball of skin 6 cm across: how light bleeds past the terminator on a curved surface.
+* ``slab``: a flat plate of skin 6 x 6 cm facing the camera, 1 mm thick at its left edge and 5 mm
+  at its right (a wedge): light transmitted through thin skin, like an ear lit from behind.
+* ``head``: the embedded default head (``dermis.scene.scene.load_scene()``).
+* ``lee-perry-smith``: the real head scan through ``examples/lee-perry-smith.toml`` (which reads
+  ``../shared``); only where the scan is present (:func:`available_names`).
+
+Lights are one directional light each, in camera space so they read the same from every view
+(x right, y up, z toward the viewer): ``front`` from the camera, ``side`` from the right and a
+little in front (76 degrees from the view), ``back`` from behind, to the right and above (148
+degrees from the view: a crescent of the ball and the head's right cheek and ear catch it). The environment is black (no light
+other than the one lamp), on both the path-traced and the real-time side: see docs/accuracy.md.
+
+The sphere and the slab carry a uniform white colour map (the skin colour then comes from the
+scattering coefficients alone); the slab, every part of which is as thin as an ear, also ear and
+nose masks of 1 for Eq. 3-4's translucency (the sphere has none: a 6 cm ball is not thin); the
+heads keep their own maps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DermisError
+from ..scene.lights import Light
+from ..scene.maps import MapImage
+from ..scene.mesh import Mesh
+from ..scene.tangents import compute_tangents
+
+SHAPES = ("sphere", "slab", "head", "lee-perry-smith")
+LIGHTINGS = ("front", "side", "back")
+REPO_ROOT = Path(__file__).resolve().parents[3]
+LPS_SCENE_FILE = REPO_ROOT / "examples" / "lee-perry-smith.toml"
+
+SPHERE_RADIUS_M = 0.03
+SLAB_SIZE_M = 0.06
+SLAB_THICKNESS_M = (0.001, 0.005)  # at the left (-x) and right (+x) edges
+
+
+def _unit(v) -> tuple[float, float, float]:
+    v = np.asarray(v, np.float64)
+    return tuple(float(x) for x in v / np.linalg.norm(v))
+
+
+# One light each, in camera space; intensities as the `front` and `backlit` presets.
+LIGHT_RIGS: dict[str, tuple[Light, ...]] = {
+    "front": (Light("directional", (0.0, 0.0, 1.0), (1.0, 1.0, 1.0), 2.5, True, "camera"),),
+    "side": (Light("directional", _unit((1.0, 0.2, 0.25)), (1.0, 1.0, 1.0), 2.5, True, "camera"),),
+    "back": (Light("directional", _unit((0.45, 0.3, -0.84)), (1.0, 1.0, 1.0), 4.0, True, "camera"),),
+}
+
+
+@dataclass(frozen=True)
+class CanonicalScene:
+    """A named scene with the settings its stored reference was made with."""
+
+    name: str
+    shape: str
+    lighting: str
+    scene: object  # dermis.scene.scene.Scene
+    environment: str = "none"  # the light besides the lamps: "none" (black) or "studio"
+    size: tuple[int, int] = (64, 64)  # of the stored reference
+    spp: int = 4096  # samples per pixel of the stored reference
+
+
+def all_names() -> list[str]:
+    return [f"{shape}-{light}" for shape in SHAPES for light in LIGHTINGS]
+
+
+def lps_available() -> bool:
+    if not LPS_SCENE_FILE.is_file():
+        return False
+    import tomllib
+
+    with LPS_SCENE_FILE.open("rb") as f:
+        mesh = tomllib.load(f).get("mesh", "")
+    return (LPS_SCENE_FILE.parent / mesh).is_file()
+
+
+def available_names() -> list[str]:
+    """The canonical scenes that can be built here (the real head needs ../shared)."""
+    return [n for n in all_names() if not n.startswith("lee-perry-smith") or lps_available()]
+
+
+def split_name(name: str) -> tuple[str, str]:
+    for shape in SHAPES:
+        for light in LIGHTINGS:
+            if name == f"{shape}-{light}":
+                return shape, light
+    raise DermisError(f"unknown canonical scene '{name}'; known: {', '.join(all_names())}")
+
+
+def is_canonical(name: str) -> bool:
+    try:
+        split_name(str(name))
+    except DermisError:
+        return False
+    return True
+
+
+# --- meshes -----------------------------------------------------------------------------------
+def _mesh(positions, normals, uvs, indices, name: str) -> Mesh:
+    positions = np.asarray(positions, np.float32)
+    normals = np.asarray(normals, np.float32)
+    uvs = np.asarray(uvs, np.float32)
+    indices = np.asarray(indices, np.uint32)
+    tangents = compute_tangents(positions, normals, uvs, indices)
+    return Mesh(positions, normals, uvs, indices, tangents, name)
+
+
+def sphere_mesh(radius: float = SPHERE_RADIUS_M, columns: int = 96, rows: int = 48) -> Mesh:
+    """A UV sphere centred at the origin; u runs round +Y (seam at the back), v from the top pole down."""
+    u = np.linspace(0.0, 1.0, columns + 1)
+    v = np.linspace(0.0, 1.0, rows + 1)
+    uu, vv = np.meshgrid(u, v)  # rows: v
+    theta, phi = np.pi * vv, 2.0 * np.pi * (uu - 0.5)
+    normals = np.stack([np.sin(theta) * np.sin(phi), np.cos(theta), np.sin(theta) * np.cos(phi)], -1).reshape(-1, 3)
+    uvs = np.stack([uu, vv], -1).reshape(-1, 2)
+    idx = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
+    a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
+    # counter-clockwise seen from outside: normals out
+    tris = np.concatenate([np.stack([a, c, b], -1).reshape(-1, 3), np.stack([b, c, d], -1).reshape(-1, 3)])
+    p = normals * radius
+    area = np.linalg.norm(np.cross(p[tris[:, 1]] - p[tris[:, 0]], p[tris[:, 2]] - p[tris[:, 0]]), axis=1)
+    return _mesh(p, normals, uvs, tris[area > 1e-14], "skin sphere")
+
+
+def slab_mesh(size: float = SLAB_SIZE_M, thickness=SLAB_THICKNESS_M) -> Mesh:
+    """A square plate facing +Z, its front at z = 0; its thickness runs linearly from left to right.
+
+    Flat-shaded: every face has its own four vertices and its own rectangle of the texture (front
+    and back side by side in the top half, the four edges as strips below), so the texture-space
+    pipeline lights each face in texels of its own.
+    """
+    h = size / 2.0
+    t0, t1 = thickness
+    # corners: front face z = 0, back face z = -thickness(x)
+    def corner(x, y, back):
+        z = -(t0 if x < 0 else t1) if back else 0.0
+        return (x, y, z)
+
+    faces = [  # each as four corners counter-clockwise seen from outside: (x, y, back)
+        [(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0)],  # front
+        [(h, -h, 1), (-h, -h, 1), (-h, h, 1), (h, h, 1)],  # back
+        [(-h, -h, 1), (-h, -h, 0), (-h, h, 0), (-h, h, 1)],  # left
+        [(h, -h, 0), (h, -h, 1), (h, h, 1), (h, h, 0)],  # right
+        [(-h, h, 0), (h, h, 0), (h, h, 1), (-h, h, 1)],  # top
+        [(-h, -h, 1), (h, -h, 1), (h, -h, 0), (-h, -h, 0)],  # bottom
+    ]
+    islands = [  # u0, v0, u1, v1 of each face (v = 0 at the top of the image)
+        (0.02, 0.02, 0.48, 0.48), (0.52, 0.02, 0.98, 0.48), (0.02, 0.52, 0.48, 0.60),
+        (0.52, 0.52, 0.98, 0.60), (0.02, 0.64, 0.48, 0.72), (0.52, 0.64, 0.98, 0.72),
+    ]
+    positions, normals, uvs, tris = [], [], [], []
+    for quad, (u0, v0, u1, v1) in zip(faces, islands):
+        p = np.array([corner(*c) for c in quad], np.float64)
+        n = np.cross(p[1] - p[0], p[3] - p[0])
+        n /= np.linalg.norm(n)
+        base = len(positions)
+        positions += list(p)
+        normals += [n] * 4
+        uvs += [(u0, v1), (u1, v1), (u1, v0), (u0, v0)]
+        tris += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+    return _mesh(positions, normals, uvs, tris, "skin slab")
+
+
+def _uniform_map(kind: str, value: float, channels: int) -> MapImage:
+    data = np.full((4, 4, channels), value, np.float32)
+    return MapImage(kind, data, "linear", f"uniform {value:g}")
+
+
+def _simple_scene(mesh: Mesh, label: str, thin: bool):
+    from ..params import Params
+    from ..scene.camera import CameraSpec
+    from ..scene.scene import Scene
+
+    maps = {"color": _uniform_map("color", 1.0, 3)}
+    if thin:  # Eq. 3-4 glow wherever the masks say; the whole slab is as thin as an ear
+        maps["ear-mask"] = _uniform_map("ear-mask", 1.0, 1)
+        maps["nose-mask"] = _uniform_map("nose-mask", 1.0, 1)
+    return Scene(mesh=mesh, maps=maps, camera=CameraSpec(), units_per_meter=1.0, params=Params(), source=label)
+
+
+def build(name: str) -> CanonicalScene:
+    """Build the canonical scene ``SHAPE-LIGHT``."""
+    from dataclasses import replace
+
+    from ..scene.scene import load_scene
+
+    shape, lighting = split_name(name)
+    if shape == "sphere":
+        scene, size, spp = _simple_scene(sphere_mesh(), "canonical skin sphere", thin=False), (64, 64), 8192
+    elif shape == "slab":
+        scene, size, spp = _simple_scene(slab_mesh(), "canonical skin slab", thin=True), (64, 64), 6144
+    elif shape == "head":
+        scene, size, spp = load_scene(), (96, 96), 6144
+    else:
+        if not lps_available():
+            raise DermisError(f"{LPS_SCENE_FILE}: the real head scan (../shared/assets/lee-perry-smith) is not here")
+        scene, size, spp = load_scene(LPS_SCENE_FILE), (96, 96), 4096
+    scene = replace(scene, lights=LIGHT_RIGS[lighting], source=f"{name} ({scene.source})")
+    return CanonicalScene(name, shape, lighting, scene, "none", size, spp)
