@@ -131,3 +131,10 @@ def test_nan_mesh_from_the_command_line(tmp_path):
     proc = _subprocess(["render", mesh, "--out", tmp_path / "x.png"])
     assert proc.returncode == 2 and "NaN" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "x.png").exists()
+
+
+def test_error_text_is_shown_verbatim_not_as_markup(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text("[[lights]]\ndirection = [0, 0, 1]\nintensity = 'x'\n")
+    result = run("render", scene, "--out", tmp_path / "x.png")
+    assert_user_error(result, "[[lights]] #1 intensity")

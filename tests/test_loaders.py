@@ -181,6 +181,9 @@ def test_scene_file_with_relative_paths(tmp_path, lps_paths):
         ("mesh = 'head.glb'\n[maps]\nskin = 'a.png'\n", "unknown map kind 'skin'"),
         ("mesh = 'head.glb\n", "not a valid scene file"),
         ("mesh = 'head.glb'\nlight = 3\n", "unknown key"),
+        ("mesh = 'head.glb'\n[camera]\nfov = 'wide'\n", "camera.fov: expected a number"),
+        ("mesh = 'head.glb'\n[camera]\nfov = 500\n", "out of range"),
+        ("mesh = 'head.glb'\n[[lights]]\ndirection = [0, 0, 1]\nintensity = 'x'\n", "intensity: expected a number"),
     ],
 )
 def test_bad_scene_files(tmp_path, lps_paths, body, message):

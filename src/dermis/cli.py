@@ -10,6 +10,7 @@ from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from .errors import DermisError
 from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES, ParamError
@@ -27,7 +28,10 @@ EXIT_USER_ERROR = 2
 
 
 def fail(message: str) -> typer.Exit:
-    err.print(f"[bold red]error:[/] {message}", markup=True, soft_wrap=True)
+    from rich.markup import escape
+
+    # the message is the user's data (paths, TOML keys such as [[lights]]): never rich markup
+    err.print(f"[bold red]error:[/] {escape(message)}", markup=True, soft_wrap=True)
     return typer.Exit(EXIT_USER_ERROR)
 
 
@@ -78,7 +82,7 @@ def _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enab
     for name in disable or []:
         scene.params.set_technique(name, False)
     for notice in scene.notices:
-        err.print(f"[yellow]notice:[/] {notice}", markup=True, soft_wrap=True)
+        err.print(f"[yellow]notice:[/] {escape(notice)}", markup=True, soft_wrap=True)
     return scene
 
 

@@ -85,6 +85,17 @@ def _vec3(value, where: str) -> tuple[float, float, float]:
     return v
 
 
+def _number(value, where: str, lo: float, hi: float) -> float:
+    """A scene file's number, checked: one clear line for text, NaN or a value out of range."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise DermisError(f"{where}: expected a number, got {value!r}") from None
+    if not lo <= number <= hi:
+        raise DermisError(f"{where} = {number:g} is out of range [{lo:g}, {hi:g}]")
+    return number
+
+
 def _units(value, where: str) -> float:
     try:
         units = float(value)
@@ -118,7 +129,7 @@ def _parse_lights(entries, where: str) -> tuple[Light, ...]:
                 kind,
                 _vec3(entry[key], f"{here} {key}"),
                 _vec3(entry.get("color", (1.0, 1.0, 1.0)), f"{here} color"),
-                float(entry.get("intensity", 1.0)),
+                _number(entry.get("intensity", 1.0), f"{here} intensity", 0.0, 1e6),
                 bool(entry.get("shadows", True)),
                 entry.get("space", "world"),
             )
@@ -159,7 +170,7 @@ def _scene_file_settings(path: Path) -> dict:
     if camera:
         settings["camera"] = CameraSpec(
             view=check_view(camera.get("view", "front")),
-            fov_y=float(camera.get("fov", 25.0)),
+            fov_y=_number(camera.get("fov", 25.0), f"{where} camera.fov", 1.0, 170.0),
             position=_vec3(camera["position"], f"{where} camera.position") if "position" in camera else None,
             target=_vec3(camera["target"], f"{where} camera.target") if "target" in camera else None,
         )
