@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
-from rich.markup import escape
 
 from .cli import (DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt, UnitsOpt, UvOpt,
                   ViewOpt, _scene_from_flags, fail, parse_size)
@@ -87,4 +86,4 @@ def view(
         with viewer:
             viewer.run(frames=frames, screenshot=screenshot, with_ui=with_ui)
     except (DermisError, ParamError) as exc:
-        raise fail(escape(str(exc))) from None
+        raise fail(str(exc)) from None  # fail() escapes markup
