@@ -193,3 +193,27 @@ def test_bad_scene_files(tmp_path, lps_paths, body, message):
     (tmp_path / "scene.toml").write_text(body)
     with pytest.raises(DermisError, match=message):
         load_scene(tmp_path / "scene.toml")
+
+
+def _quad_glb(path, double_sided: bool):
+    import trimesh
+    from PIL import Image
+
+    quad = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]], process=False)
+    material = trimesh.visual.material.PBRMaterial(baseColorTexture=Image.new("RGB", (4, 4)), doubleSided=double_sided)
+    quad.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [1, 1], [0, 1]], material=material)
+    quad.export(path)
+    return path
+
+
+def test_double_sided_comes_from_the_gltf_material_and_the_scene_file(tmp_path):
+    assert load_mesh(_quad_glb(tmp_path / "two.glb", True))[0].double_sided
+    assert not load_mesh(_quad_glb(tmp_path / "one.glb", False))[0].double_sided
+    obj = tmp_path / "quad.obj"
+    obj.write_text(OBJ_QUAD.format(normals="", faces="1/1 2/2 3/3 4/4"))
+    assert not load_mesh(obj)[0].double_sided  # OBJ has no flag: single-sided, as engines draw it
+    (tmp_path / "scene.toml").write_text("mesh = 'quad.obj'\ndouble_sided = true\n")
+    assert load_scene(tmp_path / "scene.toml").mesh.double_sided
+    (tmp_path / "bad.toml").write_text("mesh = 'quad.obj'\ndouble_sided = 'yes'\n")
+    with pytest.raises(DermisError, match="double_sided must be true or false"):
+        load_scene(tmp_path / "bad.toml")

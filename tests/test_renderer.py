@@ -93,3 +93,17 @@ def test_normals_layer_is_unit_world_normals(lps_scene, ctx):
     vectors = n[covered][:, :3] * 2 - 1
     np.testing.assert_allclose(np.linalg.norm(vectors, axis=1), 1.0, atol=0.01)
     assert vectors[:, 2].mean() > 0.4  # seen from the front, the face points at the camera
+
+
+@pytest.mark.parametrize("double_sided", [False, True])
+def test_back_faces_are_culled_unless_double_sided(tmp_path, ctx, double_sided):
+    # a quad wound clockwise as the front camera sees it: its back faces the camera
+    (tmp_path / "quad.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                                       "f 4/4 3/3 2/2 1/1\n")
+    (tmp_path / "scene.toml").write_text(f"mesh = 'quad.obj'\ndouble_sided = {str(double_sided).lower()}\n")
+    with Renderer(load_scene(tmp_path / "scene.toml"), size=(32, 32), ctx=ctx) as renderer:
+        coverage = renderer.render()[..., 3]
+    if double_sided:
+        assert coverage.mean() > 0.5 * 255
+    else:
+        assert coverage.max() == 0

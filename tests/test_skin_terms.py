@@ -79,23 +79,34 @@ def test_eq4_translucency_factor_glows_only_from_behind(ctx):
 
 
 # --- §3.2 ramp -------------------------------------------------------------------------------------
-def test_ramp_lookup_interpolates_the_ramp_rows(ctx):
-    from dermis.render.ramps import ROWS, ramp_image, upload_ramps
+def _ramp_numpy(image, row, x):
+    """Bilinear lookup of ramp_image() at fractional row and x in [0, 1], texel centres honoured."""
+    grid = np.linspace(0, 1, image.shape[1])
+    lo = np.floor(row).astype(int)
+    hi = np.minimum(lo + 1, image.shape[0] - 1)
+    t = (row - lo)[:, None]
+    at = lambda r: np.stack([[np.interp(np.clip(xi, 0, 1), grid, image[ri][:, c]) for c in range(4)]
+                             for xi, ri in zip(x, r)])
+    return at(lo) * (1 - t) + at(hi) * t
+
+
+def test_ramp_lookup_interpolates_along_and_between_the_ramp_rows(ctx):
+    from dermis.render.ramps import ROWS, ramp, ramp_image, upload_ramps
 
     texture = upload_ramps(ctx)
     image = ramp_image()
+    assert image.shape == (len(ROWS), 256, 4)
+    np.testing.assert_array_equal(image[2, :, 3], ramp("sss-bw")[:, 0])  # the BW ramp rides in the alpha
     x = RNG.uniform(-0.1, 1.1, N_SAMPLES)
-    row = RNG.integers(0, len(ROWS), N_SAMPLES).astype(float)
-    got = eval_glsl(ctx, ["skin_ramp.glsl"], "result = vec4(ramp_lookup(t_ramps, a.y, a.x), 0.0);",
+    row = np.concatenate([RNG.integers(0, len(ROWS), N_SAMPLES // 2), RNG.uniform(0, 1, N_SAMPLES - N_SAMPLES // 2)])
+    got = eval_glsl(ctx, ["skin_ramp.glsl"], "result = ramp_lookup(t_ramps, a.y, a.x);",
                     {"a": np.column_stack([x, row])}, samplers={"t_ramps": texture})
-    grid = np.linspace(0, 1, image.shape[1])
-    expected = np.stack([[np.interp(np.clip(xi, 0, 1), grid, image[int(r)][:, c]) for c in range(3)] for xi, r in zip(x, row)])
-    np.testing.assert_allclose(got[:, :3], expected, atol=2e-3)  # bilinear weights carry 8 bits on GPUs
+    np.testing.assert_allclose(got, _ramp_numpy(image, row, x), atol=2e-3)  # bilinear weights carry 8 bits on GPUs
     texture.release()
 
 
 def test_ramp_coordinate_and_diffuse_ramp(ctx):
-    from dermis.render.ramps import upload_ramps, ramp_image
+    from dermis.render.ramps import ramp, upload_ramps
 
     texture = upload_ramps(ctx)
     NoL, vis = RNG.uniform(-1, 1, N_SAMPLES), RNG.uniform(0, 1, N_SAMPLES)
@@ -108,6 +119,14 @@ def test_ramp_coordinate_and_diffuse_ramp(ctx):
     got = eval_glsl(ctx, ["skin_ramp.glsl"], "result = vec4(diffuse_ramp(t_ramps, a.x, a.y, a.z, 0.0), 0.0);",
                     {"a": np.column_stack([RNG.random(N_SAMPLES), RNG.random(N_SAMPLES), lam])}, samplers={"t_ramps": texture})
     np.testing.assert_allclose(got[:, :3], np.stack([lam] * 3, 1), atol=1e-6)
+    # strength 1: the indoor and outdoor ramps mixed by the outdoor blend
+    x, outdoor = RNG.random(N_SAMPLES), RNG.random(N_SAMPLES)
+    got = eval_glsl(ctx, ["skin_ramp.glsl"], "result = vec4(diffuse_ramp(t_ramps, a.x, a.y, 0.0, 1.0), 0.0);",
+                    {"a": np.column_stack([x, outdoor])}, samplers={"t_ramps": texture})
+    grid = np.linspace(0, 1, 256)
+    at = lambda name: np.stack([np.interp(x, grid, ramp(name)[:, c]) for c in range(3)], 1)
+    expected = at("indoor") * (1 - outdoor[:, None]) + at("outdoor") * outdoor[:, None]
+    np.testing.assert_allclose(got[:, :3], expected, atol=2e-3)
     texture.release()
 
 

@@ -145,3 +145,14 @@ def test_post_blur_softens_only_where_translucency_is(ctx):
     changed = np.abs(sharp - soft)[..., :3].max(axis=2) > 1e-3
     assert changed.any()
     assert glow[changed].mean() > 3 * glow[~changed].mean()  # the changes sit on the glowing parts
+
+
+def test_texture_space_layers_do_not_depend_on_what_was_drawn_before(ctx):
+    # a frame's shadows and bindings must not leak into the next: the same layer, drawn
+    # first and drawn after other frames, is the same image
+    with Renderer(load_scene(), size=(64, 48), ctx=ctx) as renderer:
+        first = renderer.render(layer="texture-space-irradiance", pipeline="texture-space", ts_size=128)
+        renderer.render(pipeline="texture-space", ts_size=128)
+        renderer.render(layer="shadow")
+        again = renderer.render(layer="texture-space-irradiance", pipeline="texture-space", ts_size=128)
+    np.testing.assert_array_equal(first, again)

@@ -32,9 +32,14 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
     radiance = np.zeros((MAX_LIGHTS, 4), np.float32)
     for i, light in enumerate(lights):
         vectors[i] = (*light.vector, 1.0 if light.is_point else 0.0)
-        radiance[i] = (*light.radiance, light.shadow_slot)
+        radiance[i] = (*light.radiance, 0.0)
     shadows = np.tile(np.identity(4, np.float32), (MAX_SHADOW_MAPS, 1, 1))
     texels = np.zeros(4, np.float32)
+    owners = np.full(4, -1.0, np.float32)  # x, y: the light each map belongs to; z: maps in use
+    for i, light in enumerate(lights):
+        if light.shadow_slot >= 0:
+            owners[light.shadow_slot] = i
+    owners[2] = len(shadow_matrices)
     for slot, (matrix, texel) in enumerate(zip(shadow_matrices, shadow_texels)):
         shadows[slot] = matrix
         texels[slot] = texel
@@ -48,5 +53,6 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         np.array([*object_forward, 0.0], np.float32),
         np.asarray(env_mean, np.float32),
         texels,
+        owners,
     ]
     return np.concatenate(parts).astype(np.float32).tobytes()

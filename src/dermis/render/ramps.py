@@ -1,5 +1,9 @@
 """The colour gradients of §3.2 and §5.1, as rows of one small float texture (shaders/skin_ramp.glsl).
 
+Rows are laid out so each lookup is one texture fetch: the indoor and outdoor diffuse ramps
+are neighbours, so a fetch between their rows *is* their mix by the indoor/outdoor blend, and
+the SSS black-white ramp rides in the alpha of the SSS colour ramp.
+
 Each ramp is linear-light RGB sampled at RAMP_WIDTH points from control points. A
 neutral diffuse ramp would be Lambert's max(2x - 1, 0) at x = 0.5 + 0.5 N.L; the indoor
 ramp keeps that energy but lifts the shadow side to a low-contrast warm colour and runs
@@ -12,7 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 RAMP_WIDTH = 256
-ROWS = ("indoor", "outdoor", "sss-color", "sss-bw")
+RAMPS = ("indoor", "outdoor", "sss-color", "sss-bw")
+# texture rows, (rgb ramp, alpha ramp or None): skin_ramp.glsl's RAMP_* rows
+ROWS = (("indoor", None), ("outdoor", None), ("sss-color", "sss-bw"))
 
 _CONTROL_POINTS = {
     "indoor": [(0.0, (0.020, 0.012, 0.010)), (0.45, (0.035, 0.018, 0.012)), (0.50, (0.060, 0.025, 0.015)),
@@ -37,12 +43,17 @@ def ramp(name: str, width: int = RAMP_WIDTH) -> np.ndarray:
 
 
 def ramp_image() -> np.ndarray:
-    """All rows, (len(ROWS), RAMP_WIDTH, 3): row r is skin_ramp.glsl's row r."""
-    return np.stack([ramp(name) for name in ROWS])
+    """All rows, (len(ROWS), RAMP_WIDTH, 4) RGBA: row r is skin_ramp.glsl's row r."""
+    rows = []
+    for rgb, alpha in ROWS:
+        a = ramp(alpha)[:, :1] if alpha else np.ones((RAMP_WIDTH, 1), np.float32)
+        rows.append(np.concatenate([ramp(rgb), a], axis=1))
+    return np.stack(rows)
 
 
 def upload_ramps(ctx):
     image = ramp_image()
-    texture = ctx.texture((RAMP_WIDTH, len(ROWS)), 3, image.tobytes(), dtype="f4")
+    # float texels, linear filtering, no mips: lookups interpolate along x and between rows
+    texture = ctx.texture((RAMP_WIDTH, len(ROWS)), 4, image.tobytes(), dtype="f4")
     texture.repeat_x = texture.repeat_y = False
     return texture

@@ -37,7 +37,7 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
     ("t_ramps", "t_env_irradiance", "t_env_radiance", "t_hdr", "t_ts_light", "t_ts_mask", "t_post_mask",
-     *(f"t_shadow{i}" for i in range(MAX_SHADOW_MAPS))))}
+     "t_shadow_atlas"))}
 
 
 def check_size(size) -> tuple[int, int]:
@@ -118,12 +118,12 @@ class Renderer:
         self.set_environment(environment or default_environment())
         self._ramps = upload_ramps(self.ctx)
         self.shadow_size = int(shadow_size)
-        self._shadow_maps = []
-        for _ in range(MAX_SHADOW_MAPS):
-            depth = self.ctx.depth_texture((self.shadow_size, self.shadow_size))
-            depth.compare_func = "<="  # a sampler2DShadow: hardware comparison, bilinear PCF
-            depth.repeat_x = depth.repeat_y = False
-            self._shadow_maps.append((depth, self.ctx.framebuffer(depth_attachment=depth)))
+        # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
+        # only the maps in use instead of every map for every light (GLSL 3.3 cannot index samplers).
+        self._shadow_atlas = self.ctx.depth_texture((self.shadow_size * MAX_SHADOW_MAPS, self.shadow_size))
+        self._shadow_atlas.compare_func = "<="  # a sampler2DShadow: hardware comparison, bilinear PCF
+        self._shadow_atlas.repeat_x = self._shadow_atlas.repeat_y = False
+        self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
         self._params_ubo = self.ctx.buffer(reserve=uniforms.BLOCK_FLOATS * 4)
         self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._frame_ubo = self.ctx.buffer(reserve=4096)
@@ -245,8 +245,7 @@ class Renderer:
         self._ramps.use(location=_OWN_UNITS["t_ramps"])
         self._env_irradiance.use(location=_OWN_UNITS["t_env_irradiance"])
         self._env_radiance.use(location=_OWN_UNITS["t_env_radiance"])
-        for slot, (depth, _) in enumerate(self._shadow_maps):
-            depth.use(location=_OWN_UNITS[f"t_shadow{slot}"])
+        self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_atlas"])
 
     def _shadow_pass(self, projections) -> None:
         """PASS 1: depth from each shadowing light."""
@@ -254,11 +253,10 @@ class Renderer:
         program = self._program("shadow.vert", "shadow.frag")
         ctx.enable_only(ctx.DEPTH_TEST)
         ctx.polygon_offset = (1.5, 2.0)  # slope-scaled depth bias; the shader adds a normal offset
-        ctx.viewport = (0, 0, self.shadow_size, self.shadow_size)
+        self._shadow_fbo.use()
+        self._shadow_fbo.clear(depth=1.0)
         for slot, (light_view_proj, _, _) in enumerate(projections):
-            _, fbo = self._shadow_maps[slot]
-            fbo.use()
-            fbo.clear(depth=1.0)
+            ctx.viewport = (slot * self.shadow_size, 0, self.shadow_size, self.shadow_size)
             program["u_light_view_proj"].write(np.asarray(light_view_proj, np.float32).T.tobytes())
             self._mesh_vao(program).render()
         ctx.polygon_offset = (0.0, 0.0)
@@ -410,7 +408,9 @@ class Renderer:
             targets.msaa.use()
             ctx.viewport = (0, 0, *self.size)
             targets.msaa.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            ctx.enable_only(ctx.DEPTH_TEST)
+            # back faces culled unless the material is double-sided (glTF's rule): on a software
+            # rasteriser the hidden back of the head otherwise costs as much as the face
+            ctx.enable_only(ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE)
             self._mesh_vao(skin).render()
 
         # --- PASS 4: resolve the samples (colour, and the post-blur mask when it is used)
@@ -451,8 +451,7 @@ class Renderer:
         self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_irradiance, self._env_radiance]
-        for depth, fbo in self._shadow_maps:
-            owned += [fbo, depth]
+        owned += [self._shadow_fbo, self._shadow_atlas]
         for obj in owned:
             obj.release()
         self._vaos.clear()

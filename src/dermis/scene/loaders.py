@@ -147,5 +147,6 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         indices.astype(np.uint32),
         tangents,
         name=path.stem,
+        double_sided=any(bool(getattr(getattr(g.visual, "material", None), "doubleSided", False)) for g, _ in parts),
     )
     return mesh, _material_maps(parts[0][0], str(path))

@@ -17,6 +17,7 @@ class Mesh:
     the image (v = 0 is the first image row), as glTF. Loaders convert from the
     file's convention, so shaders and bakes never have to know it.
     ``tangents`` are MikkTSpace-style: xyz tangent and w = handedness (+1/-1).
+    Triangles wind counter-clockwise seen from their front.
     """
 
     positions: np.ndarray  # (N, 3) float32
@@ -25,6 +26,9 @@ class Mesh:
     indices: np.ndarray  # (M, 3) uint32
     tangents: np.ndarray  # (N, 4) float32
     name: str = "mesh"
+    # glTF's material.doubleSided: false (the default) means back faces are culled; an
+    # open scan that must show its inside sets it. OBJ has no such flag: single-sided.
+    double_sided: bool = False
 
     @property
     def vertex_count(self) -> int:

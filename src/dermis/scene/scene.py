@@ -8,6 +8,7 @@ Scene file::
     mesh = "head.glb"                 # relative to this file
     uv_origin = "bottom-left"         # where v = 0 lies in the images: top-left (glTF) | bottom-left (OBJ, OpenGL)
     units_per_meter = 19.86           # mesh units in one metre
+    double_sided = false              # draw back faces too (default: the glTF material's doubleSided)
     environment = "studio.hdr"        # environment light: an equirectangular .hdr/.exr or a baked
                                       # environment folder, relative to this file; none: the procedural studio
     [maps]
@@ -142,7 +143,7 @@ def _scene_file_settings(path: Path) -> dict:
     data = _read_toml(path)
     base = path.parent
     where = str(path)
-    known = {"mesh", "uv_origin", "units_per_meter", "environment", "maps", "camera", "lights", "params", "techniques"}
+    known = {"mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights", "params", "techniques"}
     unknown = set(data) - known
     if unknown:
         raise DermisError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(known))}")
@@ -153,6 +154,10 @@ def _scene_file_settings(path: Path) -> dict:
         settings["uv_origin"] = data["uv_origin"]
     if "units_per_meter" in data:
         settings["units_per_meter"] = data["units_per_meter"]
+    if "double_sided" in data:
+        if not isinstance(data["double_sided"], bool):
+            raise DermisError(f"{where}: double_sided must be true or false, got {data['double_sided']!r}")
+        settings["double_sided"] = data["double_sided"]
     if "environment" in data:
         if not isinstance(data["environment"], str):
             raise DermisError(f"{where}: environment must be a path (an .hdr/.exr or a baked folder), got {data['environment']!r}")
@@ -253,6 +258,8 @@ def load_scene(
         label = str(source)
     if "units_per_meter" in settings:
         scene_units = _units(settings["units_per_meter"], "units_per_meter")
+    if "double_sided" in settings:
+        mesh = replace(mesh, double_sided=settings["double_sided"])
 
     loaded = dict(embedded)
     for request in settings["maps"] + list(maps or []):

@@ -9,16 +9,18 @@ layout(std140) uniform Frame {
     mat4 u_shadow_matrix[MAX_SHADOW_MAPS];  // world -> [0, 1]^3 of each shadow map
     vec4 u_camera_pos;                      // xyz: eye position, world space
     vec4 u_light_vector[MAX_LIGHTS];        // xyz: direction toward the light (w = 0) or its position (w = 1)
-    vec4 u_light_radiance[MAX_LIGHTS];      // rgb: colour x intensity, linear; w: shadow map slot, -1 for none
+    vec4 u_light_radiance[MAX_LIGHTS];      // rgb: colour x intensity, linear
     vec4 u_scene;                           // x: units per metre, y: light count, z: layer index
     vec4 u_object_forward;                  // xyz: the way the head faces (Eq. 3's objectOrientation)
     vec4 u_env_mean;                        // rgb: mean of the diffuse cube (contrast pivot); a: of the reflection cube
     vec4 u_shadow_texel;                    // x, y: world size of one texel of shadow map 0, 1
+    vec4 u_shadow_light;                    // x, y: the light shadow map 0, 1 belongs to; z: maps in use
 };
 
 int light_count() { return int(u_scene.y); }
 int layer_index() { return int(u_scene.z); }
-int light_shadow_slot(int i) { return int(u_light_radiance[i].w); }
+int shadow_count() { return int(u_shadow_light.z); }
+int shadow_light(int slot) { return int(u_shadow_light[slot]); }
 
 // Unit vector from the surface toward light i, and the light's irradiance there.
 vec3 light_direction(int i, vec3 world_pos, out vec3 irradiance) {

@@ -43,22 +43,14 @@ layout(location = 0) out vec4 out_color;
 // and translucency, g/b = millimetres of skin per texel along u and v (the stretch map).
 layout(location = 1) out vec4 out_aux;
 
-// §3.3 Visibility of light i at the surface: 1 lit, 0 in shadow.
-float light_visibility(int i, vec3 world_pos, vec3 N_geom, vec3 L) {
-#ifdef TECH_SHADOWS
-    int slot = light_shadow_slot(i);
-    if (slot < 0) return 1.0;
+// §3.3 Visibility at the surface from shadow map `slot`, whose light lies toward L: 1 lit, 0 in shadow.
+float shadow_visibility(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
     // normal offset: move the lookup off the surface by a few shadow texels, more at grazing light
-    float texel = slot == 0 ? u_shadow_texel.x : u_shadow_texel.y;
+    float texel = u_shadow_texel[slot];
     float grazing = 1.0 - clamp(dot(N_geom, L), 0.0, 1.0);
     vec3 p = world_pos + N_geom * (u_shadow_bias * texel * (0.5 + grazing));
     vec4 c = u_shadow_matrix[slot] * vec4(p, 1.0);
-    float lit = slot == 0 ? shadow_pcf(t_shadow0, c.xyz / c.w, u_shadow_softness)
-                          : shadow_pcf(t_shadow1, c.xyz / c.w, u_shadow_softness);
-    return mix(1.0, lit, u_shadow_strength);
-#else
-    return 1.0;
-#endif
+    return mix(1.0, shadow_pcf(t_shadow_atlas, slot, c.xyz / c.w, u_shadow_softness), u_shadow_strength);
 }
 
 void main() {
@@ -91,12 +83,18 @@ void main() {
 
     // --- shadow visibility of each light, once; then how lit the texel is, in [0, 1], from the
     // blurred normal: that luminance drives Eq. 1, the detail strength and Eq. 2
-    float visibility[MAX_LIGHTS];
+    float visibility[MAX_LIGHTS] = float[MAX_LIGHTS](1.0, 1.0, 1.0, 1.0);
+#ifdef TECH_SHADOWS
+    for (int slot = 0; slot < shadow_count(); ++slot) {   // once per map, not per light and map
+        vec3 E;
+        int i = shadow_light(slot);
+        visibility[i] = shadow_visibility(slot, v_world_pos, N_geom, light_direction(i, v_world_pos, E));
+    }
+#endif
     float lit = 0.0, total = 1e-6;
     for (int i = 0; i < light_count(); ++i) {
         vec3 E;
         vec3 L = light_direction(i, v_world_pos, E);
-        visibility[i] = light_visibility(i, v_world_pos, N_geom, L);
         lit += luminance(E) * max(dot(N_blurred, L), 0.0) * visibility[i];
         total += luminance(E);
     }
@@ -199,8 +197,8 @@ void main() {
     vec3 sss = vec3(0.0);
 #ifdef TECH_SSS
     float factor = sss_factor(facing, surface_luminance, u_softness_min, u_softness_max);
-    vec3 added = sss_color(ramp_lookup(t_ramps, RAMP_SSS_COLOR, factor), ramp_lookup(t_ramps, RAMP_SSS_BW, factor).r,
-                           sss_map, u_sss_use_map);
+    vec4 ramps = ramp_lookup(t_ramps, RAMP_SSS, factor);   // rgb: colour ramp, a: black-white ramp
+    vec3 added = sss_color(ramps.rgb, ramps.a, sss_map, u_sss_use_map);
     sss = added * u_sss_intensity * luminance(light_level) / PI;
 #endif
     vec3 translucency = vec3(0.0);
