@@ -107,3 +107,20 @@ def test_back_faces_are_culled_unless_double_sided(tmp_path, ctx, double_sided):
         assert coverage.mean() > 0.5 * 255
     else:
         assert coverage.max() == 0
+
+
+def test_output_pass_resolves_the_samples_as_the_driver_does(lps_renderer):
+    # without post-blur the output pass averages the samples itself; the driver's resolve of
+    # the same samples, composited the same way, must give the same image
+    renderer = lps_renderer
+    ours = renderer.render(encoding="linear")
+    targets = renderer._targets
+    renderer.ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
+    w, h = renderer.size
+    hdr = np.frombuffer(targets.resolved_texture.read(), np.float16).reshape(h, w, 4).astype(np.float32)[::-1]
+    params = renderer.scene.params
+    background = np.asarray(params["background"], np.float32)
+    expected = hdr[..., :3] * 2.0 ** params["exposure"] + background * (1.0 - hdr[..., 3:])
+    assert renderer.samples == 4 and (0 < hdr[..., 3]).any() and ((hdr[..., 3] > 0.05) & (hdr[..., 3] < 0.95)).any()
+    np.testing.assert_allclose(ours[..., :3], expected, rtol=2e-3, atol=2e-3)
+    np.testing.assert_allclose(ours[..., 3], hdr[..., 3], atol=2e-3)

@@ -240,10 +240,24 @@ def test_cube_faces_match_opengl_lookup(ctx):
     cube = upload_cube(ctx, dirs * 0.5 + 0.5, mipmaps=False)
     cube.filter = (ctx.NEAREST, ctx.NEAREST)
     sample = dirs.reshape(-1, 3)[RNG.choice(6 * n * n, 512, replace=False)]
-    got = eval_glsl(ctx, ["skin_environment.glsl"], "result = vec4(texture(t_env_irradiance, d.xyz).rgb * 2.0 - 1.0, 0.0);",
-                    {"d": sample}, samplers={"t_env_irradiance": cube})
+    got = eval_glsl(ctx, ["skin_environment.glsl"], "result = vec4(textureLod(t_env_radiance, d.xyz, 0.0).rgb * 2.0 - 1.0, 0.0);",
+                    {"d": sample}, samplers={"t_env_radiance": cube})
     np.testing.assert_allclose(got[:, :3], sample, atol=1e-5)
     cube.release()
+
+
+def test_sh9_irradiance_matches_numpy(ctx):
+    from dermis.bake.environment import irradiance_from_sh9, irradiance_sh9
+
+    sh = RNG.normal(size=(9, 3))
+    sh[0] += 1.5  # mostly positive light, with some clamped directions
+    n = random_units()
+    coefficients = irradiance_sh9(sh)
+    decl = "vec4 c[9] = vec4[9](" + ", ".join(f"vec4({r:.8f}, {g:.8f}, {b:.8f}, 0.0)" for r, g, b in coefficients) + ");"
+    got = eval_glsl(ctx, ["skin_environment.glsl"], decl + "result = vec4(sh9_irradiance(c, n.xyz), 0.0);", {"n": n})
+    expected = irradiance_from_sh9(sh, n)
+    assert (expected == 0).any() and (expected > 0).any()
+    np.testing.assert_allclose(got[:, :3], expected, atol=2e-5)
 
 
 def test_irradiance_of_a_constant_environment_is_that_constant():

@@ -38,10 +38,13 @@ def measure(renderer, frames: int = 20, warmup: int = 3, pipeline: str = "single
         wall = time.perf_counter()
         renderer.render(**kwargs)
         readback_ms.append((time.perf_counter() - wall) * 1000.0)
+    # Each pass timed as it runs; the map packs and shadow maps are redrawn only when their
+    # inputs change, so here they are invalidated first to time them too.
     passes: dict[str, list[float]] = {}
     renderer.profile = True
     try:
         for _ in range(max(3, frames // 4)):
+            renderer.invalidate()
             renderer.render(**kwargs)
             for name, ms in renderer.last_gpu_timings.items():
                 passes.setdefault(name, []).append(ms)

@@ -101,9 +101,14 @@ def project_sh9(faces: np.ndarray) -> np.ndarray:
     return np.einsum("fijk,fijc->kc", basis * weights, faces)
 
 
+def irradiance_sh9(coefficients: np.ndarray) -> np.ndarray:
+    """Radiance SH9 (9, 3) to the SH9 of E(n)/pi: the cosine convolution folded in (what the shader sums)."""
+    return coefficients * _COSINE_BANDS[:, None] / np.pi
+
+
 def irradiance_from_sh9(coefficients: np.ndarray, directions: np.ndarray) -> np.ndarray:
     """Diffuse radiance E(n)/pi for unit normals (..., 3): a white Lambertian surface's brightness."""
-    return np.maximum(sh9_basis(directions) @ (coefficients * _COSINE_BANDS[:, None]) / np.pi, 0.0)
+    return np.maximum(sh9_basis(directions) @ irradiance_sh9(coefficients), 0.0)
 
 
 def procedural_radiance(d: np.ndarray) -> np.ndarray:

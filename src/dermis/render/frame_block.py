@@ -25,7 +25,8 @@ class FrameLight:
 
 
 def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter: float, layer_index: int,
-               shadow_matrices=(), shadow_texels=(), object_forward=(0.0, 0.0, 1.0), env_mean=(0, 0, 0, 0)) -> bytes:
+               shadow_matrices=(), shadow_texels=(), object_forward=(0.0, 0.0, 1.0), env_mean=(0, 0, 0, 0),
+               env_sh=None) -> bytes:
     if len(lights) > MAX_LIGHTS:
         raise DermisError(f"the scene has {len(lights)} lights; dermis shades at most {MAX_LIGHTS}")
     vectors = np.zeros((MAX_LIGHTS, 4), np.float32)
@@ -54,5 +55,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         np.asarray(env_mean, np.float32),
         texels,
         owners,
+        np.pad(np.zeros((9, 3), np.float32) if env_sh is None else np.asarray(env_sh, np.float32),
+               ((0, 0), (0, 1))).reshape(-1),
     ]
     return np.concatenate(parts).astype(np.float32).tobytes()

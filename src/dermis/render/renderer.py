@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bake.environment import EnvironmentCubes, default_environment
+from ..bake.environment import EnvironmentCubes, default_environment, irradiance_sh9
 from ..errors import DermisError
 from ..params import LAYER_NAMES, PIPELINES, TECHNIQUES, Params, layer as layer_spec
 from ..scene.camera import Camera, frame_box
@@ -24,6 +24,7 @@ from .shader_source import set_uniform
 from .context import renderer_name, shared_context
 from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
+from .map_packs import PACK_SAMPLERS, MapPacks
 from .ramps import upload_ramps
 from .texture_space import MAX_TS_SIZE, MIN_TS_SIZE, TextureSpace, auto_ts_size
 from .textures import default_anisotropy, neutral_texture, sampler_name, upload_cube, upload_cube_levels, upload_map
@@ -36,8 +37,8 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 # Texture units: the map kinds first, then the renderer's own textures.
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_env_irradiance", "t_env_radiance", "t_hdr", "t_ts_light", "t_ts_mask", "t_post_mask",
-     "t_shadow_atlas"))}
+    ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_post_mask",
+     "t_shadow_atlas", *PACK_SAMPLERS))}
 
 
 def check_size(size) -> tuple[int, int]:
@@ -51,7 +52,9 @@ def check_size(size) -> tuple[int, int]:
 class _Targets:
     size: tuple[int, int]
     msaa: object           # colour + aux (the post-blur mask), multisampled
+    msaa_colour: object    # the same colour and depth without aux: less to write per sample
     msaa_views: tuple      # one framebuffer per msaa colour attachment, for resolving each
+    msaa_texture: object   # the multisampled colour, which the output pass can resolve itself
     resolved: object
     resolved_texture: object
     resolved_aux: object
@@ -108,6 +111,7 @@ class Renderer:
             kind: upload_map(self.ctx, maps[kind], self.anisotropy) if kind in maps else neutral_texture(self.ctx, kind)
             for kind in MAP_KINDS
         }
+        self._packs = MapPacks(self)
         # maps the scene has, so shaders can derive a stand-in for the ones it lacks
         self._map_defines = frozenset("HAS_" + kind.upper().replace("-", "_") for kind in scene.maps)
         self.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # no seams between cube faces in blurred lookups
@@ -126,18 +130,18 @@ class Renderer:
         self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
         self._params_ubo = self.ctx.buffer(reserve=uniforms.BLOCK_FLOATS * 4)
         self._uploaded_values, self._frame_key, self._projections = None, None, []
+        self._shadows_key = None  # the frame key the shadow atlas was drawn for
         self._frame_ubo = self.ctx.buffer(reserve=4096)
         lo, hi = scene.mesh.bounds()
         self._center = (lo + hi) / 2.0
         self._radius = float(np.linalg.norm(hi - lo)) / 2.0
 
     def set_environment(self, environment: EnvironmentCubes) -> None:
-        """Swap the environment cubes (diffuse irradiance and blurred reflections)."""
-        for name in ("_env_irradiance", "_env_radiance"):
-            if hasattr(self, name):
-                getattr(self, name).release()
+        """Swap the environment: its diffuse SH9 and its cube of blurred reflections."""
+        if hasattr(self, "_env_radiance"):
+            self._env_radiance.release()
         self.environment = environment
-        self._env_irradiance = upload_cube(self.ctx, environment.irradiance, mipmaps=False)
+        self._env_sh = irradiance_sh9(environment.sh9)
         levels = getattr(environment, "radiance_levels", ())
         if len(levels) > 1:  # prefiltered: level k is the radiance blurred by a wider lobe (§4)
             self._env_radiance = upload_cube_levels(self.ctx, levels)
@@ -155,7 +159,7 @@ class Renderer:
         self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
 
     def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset()):
-        if self.floor and fragment != "shadow.frag":
+        if self.floor and fragment not in ("shadow.frag", "map_packs.frag"):
             fragment = "floor.frag"  # same passes, same targets, the least shading there can be
         key = (vertex, fragment, defines)
         if key not in self._programs:
@@ -202,10 +206,11 @@ class Renderer:
         if self._targets is not None:
             self._release_targets()
         ctx, size = self.ctx, self.size
-        colour = ctx.renderbuffer(size, 4, samples=self.samples, dtype="f2")
+        colour = ctx.texture(size, 4, samples=self.samples, dtype="f2")
         aux = ctx.renderbuffer(size, 4, samples=self.samples, dtype="f1")
         msaa = ctx.framebuffer(color_attachments=[colour, aux],
                                depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples))
+        msaa_colour = ctx.framebuffer(color_attachments=[colour], depth_attachment=msaa.depth_attachment)
         views = (ctx.framebuffer(color_attachments=[colour]), ctx.framebuffer(color_attachments=[aux]))
         resolved_texture = ctx.texture(size, 4, dtype="f2")
         resolved_aux_texture = ctx.texture(size, 4, dtype="f1")
@@ -218,14 +223,14 @@ class Renderer:
             "f1": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f1")]),
             "f4": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")]),
         }
-        self._targets = _Targets(size, msaa, views, ctx.framebuffer(color_attachments=[resolved_texture]),
+        self._targets = _Targets(size, msaa, msaa_colour, views, colour, ctx.framebuffer(color_attachments=[resolved_texture]),
                                  resolved_texture, ctx.framebuffer(color_attachments=[resolved_aux_texture]),
                                  resolved_aux_texture, tuple(post), output)
         return self._targets
 
     def _release_targets(self) -> None:
         t = self._targets
-        for view in t.msaa_views:
+        for view in (*t.msaa_views, t.msaa_colour):
             view.release()  # its attachments belong to t.msaa
         for fbo in (t.msaa, t.resolved, t.resolved_aux, *(f for f, _ in t.post), *t.output.values()):
             for attachment in (*fbo.color_attachments, fbo.depth_attachment):
@@ -239,11 +244,19 @@ class Renderer:
         lo, hi = self.scene.mesh.bounds()
         return frame_box(self.scene.camera, lo, hi, self.size[0] / self.size[1])
 
+    @staticmethod
+    def map_unit(kind: str) -> int:
+        return _MAP_UNITS[kind]
+
+    @staticmethod
+    def own_unit(sampler: str) -> int:
+        return _OWN_UNITS[sampler]
+
     def _bind_textures(self) -> None:
         for kind, unit in _MAP_UNITS.items():
             self._textures[kind].use(location=unit)
+        self._packs.use()
         self._ramps.use(location=_OWN_UNITS["t_ramps"])
-        self._env_irradiance.use(location=_OWN_UNITS["t_env_irradiance"])
         self._env_radiance.use(location=_OWN_UNITS["t_env_radiance"])
         self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_atlas"])
 
@@ -281,7 +294,7 @@ class Renderer:
             self._frame_ubo.write(pack_frame(
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
-                env_mean=self._env_mean,
+                env_mean=self._env_mean, env_sh=self._env_sh,
             ))
             self._frame_key, self._projections = key, projections
         return self._projections
@@ -386,10 +399,15 @@ class Renderer:
         self._frame_ubo.bind_to_uniform_block(FRAME_BINDING)
 
         self.last_timings, self.last_gpu_timings = {}, {}
-        # --- PASS 1: shadow maps
-        if projections:
+        # --- PASS 0 (only when its inputs changed): the map packs the skin shader reads
+        if self._packs.stale(params):
+            with self._pass("packs"):
+                self._packs.update(params, self._map_defines)
+        # --- PASS 1: shadow maps, when a light, the view or the size changed since they were drawn
+        if projections and self._shadows_key != self._frame_key:
             with self._pass("shadows"):
                 self._shadow_pass(projections)
+            self._shadows_key = self._frame_key
         self._bind_textures()
         defines = frozenset(t.define for t in TECHNIQUES if params.enabled(t.name)) | self._map_defines
 
@@ -404,23 +422,27 @@ class Renderer:
 
         # --- PASS 3: shade the skin into the multisampled HDR target
         skin = self._program("surface.vert", "skin.frag", defines)
+        post_blur = params.enabled("post-blur") and not spec.data
         with self._pass("shade"):
-            targets.msaa.use()
+            target = targets.msaa if post_blur else targets.msaa_colour
+            target.use()
             ctx.viewport = (0, 0, *self.size)
-            targets.msaa.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            target.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             # back faces culled unless the material is double-sided (glTF's rule): on a software
             # rasteriser the hidden back of the head otherwise costs as much as the face
             ctx.enable_only(ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE)
             self._mesh_vao(skin).render()
 
-        # --- PASS 4: resolve the samples (colour, and the post-blur mask when it is used)
-        with self._pass("resolve"):
-            ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
-        hdr = targets.resolved_texture
+        # --- PASS 4 (post-blur only; else the output pass averages the samples itself): resolve
+        hdr = None
+        if post_blur or not self.samples:
+            with self._pass("resolve"):
+                ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
+            hdr = targets.resolved_texture
 
         # --- PASS 5 (post-blur only): blur where Eq. 4's translucency says, u then v
         ctx.disable(ctx.DEPTH_TEST)
-        if params.enabled("post-blur") and not spec.data:
+        if post_blur:
             with self._pass("post-blur"):
                 ctx.copy_framebuffer(targets.resolved_aux, targets.msaa_views[1])
                 blur = self._program("fullscreen.vert", "post_blur.frag")
@@ -437,20 +459,32 @@ class Renderer:
         out = targets.output["f1" if encoding == "srgb" else "f4"]
         with self._pass("output"):
             out.use()
-            post = self._program("fullscreen.vert", "post_output.frag")
+            if hdr is None:
+                post = self._program("fullscreen.vert", "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))
+                set_uniform(post, "u_samples", self.samples)
+                targets.msaa_texture.use(location=_OWN_UNITS["t_hdr_ms"])
+            else:
+                post = self._program("fullscreen.vert", "post_output.frag")
+                hdr.use(location=_OWN_UNITS["t_hdr"])
             set_uniform(post, "u_encode", _ENCODE_MODE[mode])
-            hdr.use(location=_OWN_UNITS["t_hdr"])
             self._fullscreen(post)
         return out, ("f1" if encoding == "srgb" else "f4")
+
+    def invalidate(self) -> None:
+        """Redraw what frames reuse (map packs, shadow maps) on the next frame, e.g. after a
+        shader edit; parameter, light and view changes are noticed without this."""
+        self._packs.release()
+        self._shadows_key = None
 
     def release(self) -> None:
         if self._targets is not None:
             self._release_targets()
         if self._texture_space is not None:
             self._texture_space.release()
+        self._packs.release()
         self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
-                 self._params_ubo, self._frame_ubo, self._ramps, self._env_irradiance, self._env_radiance]
+                 self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
         owned += [self._shadow_fbo, self._shadow_atlas]
         for obj in owned:
             obj.release()

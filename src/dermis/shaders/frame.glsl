@@ -15,6 +15,7 @@ layout(std140) uniform Frame {
     vec4 u_env_mean;                        // rgb: mean of the diffuse cube (contrast pivot); a: of the reflection cube
     vec4 u_shadow_texel;                    // x, y: world size of one texel of shadow map 0, 1
     vec4 u_shadow_light;                    // x, y: the light shadow map 0, 1 belongs to; z: maps in use
+    vec4 u_env_sh[9];                       // rgb: SH9 of the environment's E(n)/pi (cosine-convolved)
 };
 
 int light_count() { return int(u_scene.y); }

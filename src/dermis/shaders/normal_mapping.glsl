@@ -8,6 +8,17 @@ vec3 decode_normal_map(vec3 texel, float strength) {
     return normalize(n);
 }
 
+// Two-channel normals (the map packs, as BC5 stores them): x and y in [0, 1], z rebuilt as
+// the positive root, since tangent-space normals point out of the surface.
+vec2 encode_normal_xy(vec3 n) {
+    return n.xy * 0.5 + 0.5;
+}
+
+vec3 decode_normal_xy(vec2 texel) {
+    vec2 xy = texel * 2.0 - 1.0;
+    return normalize(vec3(xy, sqrt(max(1.0 - dot(xy, xy), 1e-6))));
+}
+
 // Scale the tilt of an already decoded tangent-space normal.
 vec3 scale_normal_tilt(vec3 n, float strength) {
     return normalize(vec3(n.xy * strength, max(n.z, 1e-4)));

@@ -21,17 +21,13 @@ in vec4 v_tangent;
 in vec2 v_uv;
 
 uniform sampler2D t_color;            // sRGB textures decode to linear when sampled
-uniform sampler2D t_normal;
-uniform sampler2D t_height;
-uniform sampler2D t_specular;
-uniform sampler2D t_roughness;
-uniform sampler2D t_ao;
 uniform sampler2D t_sss;
-uniform sampler2D t_ear_mask;
-uniform sampler2D t_nose_mask;
-uniform sampler2D t_normal_blurred;
 uniform sampler2D t_color_saturated;
-uniform sampler2D t_perspiration;
+// The other maps, packed (render/map_packs.py): rg detail normal (normal map + bump), ba blurred
+// normal; oiliness, diffuse roughness, AO, perspiration noise; ear mask, nose mask, height.
+uniform sampler2D t_normal_pack;
+uniform sampler2D t_surface_pack;
+uniform sampler2D t_mask_pack;
 
 #ifdef TS_FINAL
 uniform sampler2D t_ts_light;         // §6: the blurred texture-space diffuse light
@@ -63,22 +59,16 @@ void main() {
     vec2 uv = v_uv;
 
 #ifdef TECH_PARALLAX
-    uv = parallax_offset_limited(uv, texture(t_height, uv).r, world_to_tangent(V, N_geom, T), u_parallax_scale);
+    uv = parallax_offset_limited(uv, texture(t_mask_pack, uv).b, world_to_tangent(V, N_geom, T), u_parallax_scale);
 #endif
+    vec4 surface = texture(t_surface_pack, uv);
+    vec4 masks = texture(t_mask_pack, uv);
 
-    // --- §2 detail: the detail normal map merged with the bump normals, in tangent space
-    vec3 n_detail = vec3(0.0, 0.0, 1.0);
-#ifdef TECH_NORMAL_MAP
-    n_detail = decode_normal_map(texture(t_normal, uv).rgb, 1.0);
-#endif
-#ifdef TECH_BUMP
-    n_detail = blend_normals_rnm(n_detail, bump_normal_from_height(t_height, uv, u_bump_strength));
-#endif
-#ifdef HAS_NORMAL_BLURRED
-    vec3 n_blurred = decode_normal_map(texture(t_normal_blurred, uv).rgb, 1.0);
-#else
-    vec3 n_blurred = decode_normal_map(textureLod(t_normal, uv, 5.0).rgb, 1.0);   // a coarse mip is a blur
-#endif
+    // --- §2 detail: the detail normal map merged with the bump normals (map_packs.frag), and
+    // the blurred normal of Eq. 1, in tangent space
+    vec4 normals = texture(t_normal_pack, uv);
+    vec3 n_detail = decode_normal_xy(normals.xy);
+    vec3 n_blurred = decode_normal_xy(normals.zw);
     vec3 N_blurred = tangent_to_world(n_blurred, N_geom, T);
 
     // --- shadow visibility of each light, once; then how lit the texel is, in [0, 1], from the
@@ -119,20 +109,20 @@ void main() {
     albedo = backscatter_color(surface_luminance, albedo, saturated, u_backscatter_strength);
 #endif
 
-    float oiliness = texture(t_specular, uv).r;
-    float roughness = texture(t_roughness, uv).r;
+    float oiliness = surface.r;
+    float roughness = surface.g;
     float occlusion = 1.0;
 #ifdef TECH_AO
-    occlusion = mix(1.0, texture(t_ao, uv).r, u_ao_strength);
+    occlusion = mix(1.0, surface.b, u_ao_strength);
 #endif
     float beads = 0.0;
 #ifdef TECH_PERSPIRATION
-    beads = sweat_beads(texture(t_perspiration, uv).r, u_sweat, u_sweat_contrast);
+    beads = sweat_beads(surface.a, u_sweat, u_sweat_contrast);
 #endif
     vec3 sss_map = texture(t_sss, uv).rgb;
     float tmap = 0.0;
 #ifdef TECH_TRANSLUCENCY
-    tmap = translucency_map(normalize(u_object_forward.xyz), V, texture(t_ear_mask, uv).r, texture(t_nose_mask, uv).r);
+    tmap = translucency_map(normalize(u_object_forward.xyz), V, masks.r, masks.g);
 #endif
 
     // --- direct light
@@ -169,7 +159,7 @@ void main() {
     // --- environment and ambient light (indirect: occluded by AO)
 #ifdef TECH_ENV_DIFFUSE
     vec3 indirect = u_env_diffuse_intensity *
-        env_diffuse(t_env_irradiance, N, u_env_mean.rgb, u_env_contrast, u_env_saturation);
+        env_diffuse(sh9_irradiance(u_env_sh, N), u_env_mean.rgb, u_env_contrast, u_env_saturation);
 #else
     vec3 indirect = vec3(u_ambient);
 #endif

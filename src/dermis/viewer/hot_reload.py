@@ -65,3 +65,4 @@ def drop_programs(renderer) -> None:
     for program in renderer._programs.values():
         program.release()
     renderer._programs.clear()
+    renderer.invalidate()  # the packs and shadow maps were drawn by the old programs
