@@ -156,3 +156,29 @@ def test_texture_space_layers_do_not_depend_on_what_was_drawn_before(ctx):
         renderer.render(layer="shadow")
         again = renderer.render(layer="texture-space-irradiance", pipeline="texture-space", ts_size=128)
     np.testing.assert_array_equal(first, again)
+
+
+def test_blur_pass_is_a_gaussian_of_the_width_the_mask_asks(ctx):
+    # one u pass over random light with a constant mask (sigma = 2 texels), against NumPy's
+    # discrete gaussian out to 3 sigma: the paired bilinear fetches must sum exactly that
+    from dermis.render.texture_space import TextureSpace
+
+    size, sigma = 64, 2.0
+    with Renderer(load_scene(), size=(16, 16), ctx=ctx) as renderer:
+        ts = TextureSpace(ctx, size)
+        light = np.random.default_rng(3).random((size, size, 4)).astype(np.float32)
+        light[..., 3] = 1.0
+        mask = np.zeros((size, size, 4), np.float32)
+        mask[..., 0], mask[..., 1], mask[..., 2], mask[..., 3] = 1.0, 1.0, 1.0, 1.0  # 1 mm per texel
+        ts.dilated_light.write(light.astype(np.float16).tobytes())
+        ts.dilated_aux.write(mask.astype(np.float16).tobytes())
+        blur = renderer._program("fullscreen.vert", "ts_blur.frag")
+        ts.blur_pass(renderer, blur, radius_mm=2.0 * sigma, radius_min=1.0, units=_OWN_UNITS)
+        got = np.frombuffer(ts.half.read(), np.float16).reshape(size, size, 4).astype(np.float32)
+        ts.release()
+    source = light.astype(np.float16).astype(np.float32)
+    offsets = np.arange(-6, 7)
+    w = np.exp(-0.5 * offsets ** 2 / sigma ** 2)
+    inner = slice(8, size - 8)  # away from the clamped edges
+    expected = sum(wi * np.roll(source[..., :3], -o, axis=1) for o, wi in zip(offsets, w)) / w.sum()
+    np.testing.assert_allclose(got[inner, inner, :3], expected[inner, inner], atol=2e-3)

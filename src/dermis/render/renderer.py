@@ -37,7 +37,7 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 # Texture units: the map kinds first, then the renderer's own textures.
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_post_mask",
+    ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
      "t_shadow_atlas", *PACK_SAMPLERS))}
 
 
@@ -333,12 +333,13 @@ class Renderer:
             self._texture_space = TextureSpace(self.ctx, ts_size)
         ts = self._texture_space
         skin = self._program("ts_unwrap.vert", "skin.frag", defines | {"TS_IRRADIANCE"})
+        find = self._program("fullscreen.vert", "ts_dilate.frag", frozenset({"DILATE_FIND"}))
         dilate = self._program("fullscreen.vert", "ts_dilate.frag")
         blur = self._program("fullscreen.vert", "ts_blur.frag")
         with self._pass("ts-light"):
             ts.light_pass(self, skin)
         with self._pass("ts-dilate"):
-            ts.dilate_pass(self, dilate, _OWN_UNITS)
+            ts.dilate_pass(self, find, dilate, _OWN_UNITS)
         with self._pass("ts-blur"):
             ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)
         return ts

@@ -3,7 +3,7 @@
     PASS TS-1 light the skin in UV space (skin.frag with TS_IRRADIANCE): diffuse light with
               shadows into a ts_size² texture, plus the blur mask and the stretch map
     PASS TS-2 dilate across UV island borders, so neither the blur nor bilinear lookups pull
-              in black (no seams)
+              in black (no seams); which texel feeds which is searched once per layout
     PASS TS-3 separable blur along u, then v; its width is the mask times a radius in
               millimetres, turned into texels per texel by the stretch map
 The final screen pass (skin.frag with TS_FINAL) reads the blurred light and adds the
@@ -49,12 +49,11 @@ class TextureSpace:
         self.fbo_dilated = ctx.framebuffer(color_attachments=[self.dilated_light, self.dilated_aux])
         self.fbo_half = ctx.framebuffer(color_attachments=[self.half])
         self.fbo_blurred = ctx.framebuffer(color_attachments=[self.blurred])
-
-    def run(self, renderer, skin_program, dilate_program, blur_program, params, units) -> None:
-        """Draw TS-1..3; ``units`` maps sampler names to texture units for the TS textures."""
-        self.light_pass(renderer, skin_program)
-        self.dilate_pass(renderer, dilate_program, units)
-        self.blur_pass(renderer, blur_program, params["ts_blur_mm"], params["ts_blur_min"], units)
+        # TS-2's map: for each empty texel, its nearest covered texel and that one's mirror
+        self.dilation = ctx.texture(s, 4, dtype="f4")
+        self.dilation.filter = (ctx.NEAREST, ctx.NEAREST)
+        self.fbo_dilation = ctx.framebuffer(color_attachments=[self.dilation])
+        self.dilation_mesh = None  # the mesh the map was searched for
 
     def light_pass(self, renderer, skin_program) -> None:
         """PASS TS-1: light in UV space (no depth test: UV islands do not overlap)."""
@@ -65,13 +64,18 @@ class TextureSpace:
         self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
         renderer._mesh_vao(skin_program).render()
 
-    def dilate_pass(self, renderer, dilate_program, units) -> None:
+    def dilate_pass(self, renderer, find_program, dilate_program, units) -> None:
         """PASS TS-2: fill the texels around each island from its nearest covered texel."""
         self.ctx.viewport = (0, 0, self.size, self.size)
-        self.fbo_dilated.use()
         self.light.use(location=units["t_ts_light"])
+        if self.dilation_mesh is not renderer.scene.mesh:  # the layout's search, once
+            self.fbo_dilation.use()
+            set_uniform(find_program, "u_radius", DILATE_TEXELS)
+            renderer._fullscreen(find_program)
+            self.dilation_mesh = renderer.scene.mesh
+        self.fbo_dilated.use()
         self.aux.use(location=units["t_ts_mask"])
-        set_uniform(dilate_program, "u_radius", DILATE_TEXELS)
+        self.dilation.use(location=units["t_ts_dilation"])
         renderer._fullscreen(dilate_program)
 
     def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
@@ -95,5 +99,5 @@ class TextureSpace:
 
     def release(self) -> None:
         for obj in (self.fbo_lit, self.fbo_dilated, self.fbo_half, self.fbo_blurred, self.light, self.aux,
-                    self.dilated_light, self.dilated_aux, self.half, self.blurred):
+                    self.dilated_light, self.dilated_aux, self.half, self.blurred, self.fbo_dilation, self.dilation):
             obj.release()

@@ -9,7 +9,7 @@ uniform float u_radius_min;     // fraction of the radius where the mask is 0
 
 layout(location = 0) out vec4 out_light;
 
-#define TAPS 7   // per side; bilinear taps at fractional offsets
+#define PAIRS 4   // bilinear fetches per side, each the weighted sum of two neighbouring samples
 
 // Gaussian sigma in texels for this texel: the mask scales the radius in mm, the stretch map
 // turns mm into texels along the blur direction.
@@ -27,14 +27,22 @@ void main() {
     if (centre.a <= 0.0 || sigma < 0.35) { out_light = centre; return; }   // nothing to blur here
     vec2 texel = 1.0 / vec2(textureSize(t_ts_light, 0));
     vec2 uv = (vec2(p) + 0.5) * texel;
-    float step_texels = max(3.0 * sigma / float(TAPS), 1.0);   // cover 3 sigma each side
+    // samples every `spacing` texels out to 3 sigma; at spacing 1 (sigma up to 2.7 texels) they
+    // sit on texel centres, and one bilinear fetch between samples 2i-1 and 2i, placed at their
+    // weighted centre, is exactly their weighted sum: half the fetches of tap-per-sample
+    float spacing = max(3.0 * sigma / float(2 * PAIRS), 1.0);
+    int pairs = min(PAIRS, int(ceil(3.0 * sigma / (2.0 * spacing))));
     // colour and coverage interpolate together under bilinear filtering, so a tap half off an
     // island brings half its light and half its weight: empty texels never darken the blur
     vec3 sum = centre.rgb;
     float weight = centre.a;
-    for (int i = 1; i <= TAPS; ++i) {
-        float x = float(i) * step_texels;
-        float w = exp(-0.5 * x * x / (sigma * sigma));
+    float k = -0.5 / (sigma * sigma);
+    for (int i = 1; i <= PAIRS; ++i) {
+        if (i > pairs) break;
+        float x1 = float(2 * i - 1) * spacing, x2 = float(2 * i) * spacing;
+        float w1 = exp(k * x1 * x1), w2 = exp(k * x2 * x2);
+        float w = w1 + w2;
+        float x = (x1 * w1 + x2 * w2) / w;
         for (int s = -1; s <= 1; s += 2) {
             vec4 tap = textureLod(t_ts_light, uv + u_direction * texel * x * float(s), 0.0);
             sum += tap.rgb * w;

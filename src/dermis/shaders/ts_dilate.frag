@@ -2,35 +2,62 @@
 // nearest covered texel, so the blur and bilinear lookups never pull in black. The light is
 // continued, not copied: reflected through that texel (2 L(q) - L(2q - p)), which extends a
 // gradient exactly, so the blur is not biased toward the edge value on either side of a seam.
+//
+// Which texel feeds which depends only on the UV layout, so the search runs once (DILATE_FIND,
+// into t_ts_dilation) and each frame's dilation is a few fetches through that map.
 uniform sampler2D t_ts_light;   // rgb light, a = coverage
-uniform sampler2D t_ts_mask;    // r = blur mask, g/b = mm per texel along u/v, a = coverage
 uniform int u_radius;           // texels searched
 
-layout(location = 0) out vec4 out_light;
-layout(location = 1) out vec4 out_mask;
+#ifdef DILATE_FIND
+// xy: the nearest covered texel q, zw: its mirror 2q - p when that is covered too (else -1);
+// -1 everywhere for texels with no island within u_radius, and for covered texels themselves
+layout(location = 0) out vec4 out_source;
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    vec4 light = texelFetch(t_ts_light, p, 0);
-    vec4 mask = texelFetch(t_ts_mask, p, 0);
-    if (light.a > 0.0) { out_light = light; out_mask = mask; return; }
+    out_source = vec4(-1.0);
+    if (texelFetch(t_ts_light, p, 0).a > 0.0) return;
     ivec2 size = textureSize(t_ts_light, 0);
     float best = 1e9;
-    out_light = vec4(0.0);
-    out_mask = vec4(0.0);
     for (int y = -u_radius; y <= u_radius; ++y) {
         for (int x = -u_radius; x <= u_radius; ++x) {
             ivec2 q = clamp(p + ivec2(x, y), ivec2(0), size - 1);
-            vec4 l = texelFetch(t_ts_light, q, 0);
             float d = float(x * x + y * y);
-            if (l.a > 0.0 && d < best) {
+            if (texelFetch(t_ts_light, q, 0).a > 0.0 && d < best) {
                 best = d;
                 ivec2 mirror = clamp(2 * q - p, ivec2(0), size - 1);
-                vec4 inner = texelFetch(t_ts_light, mirror, 0);
-                vec3 continued = inner.a > 0.0 ? max(2.0 * l.rgb - inner.rgb, 0.5 * l.rgb) : l.rgb;
-                out_light = vec4(continued, 1.0);
-                out_mask = vec4(texelFetch(t_ts_mask, q, 0).rgb, 1.0);
+                bool inner = texelFetch(t_ts_light, mirror, 0).a > 0.0;
+                out_source = vec4(vec2(q), inner ? vec2(mirror) : vec2(-1.0));
             }
         }
     }
 }
+#else
+uniform sampler2D t_ts_mask;       // r = blur mask, g/b = mm per texel along u/v, a = coverage
+uniform sampler2D t_ts_dilation;   // the DILATE_FIND map
+
+layout(location = 0) out vec4 out_light;
+layout(location = 1) out vec4 out_mask;
+
+// The light continued past the island's edge texel l through its inner neighbour (clamped
+// so a steep gradient cannot go dark), or copied where the island is one texel thin.
+vec3 continue_light(vec3 edge, vec3 inner, bool has_inner) {
+    return has_inner ? max(2.0 * edge - inner, 0.5 * edge) : edge;
+}
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    vec4 light = texelFetch(t_ts_light, p, 0);
+    vec4 source = texelFetch(t_ts_dilation, p, 0);
+    if (light.a > 0.0 || source.x < 0.0) {   // on an island, or too far from any
+        out_light = light;
+        out_mask = texelFetch(t_ts_mask, p, 0);
+        return;
+    }
+    ivec2 q = ivec2(source.xy);
+    vec3 edge = texelFetch(t_ts_light, q, 0).rgb;
+    vec3 inner = texelFetch(t_ts_light, ivec2(max(source.zw, 0.0)), 0).rgb;
+    out_light = vec4(continue_light(edge, inner, source.z >= 0.0), 1.0);
+    out_mask = vec4(texelFetch(t_ts_mask, q, 0).rgb, 1.0);
+}
+#endif
