@@ -1,8 +1,10 @@
 """Measured speed: frame, pass and Python times of the renderer, and the raster floor.
 
-Per frame, after a warm-up: the Python time spent issuing the frame (this thread's CPU
-time, GPU work excluded where the driver runs it elsewhere), the frame time with the GPU
-finished, and the frame time including the read back into a numpy array. The GPU time of
+Per frame, after a warm-up: the time spent running Python to issue the frame (dermis and
+moderngl's Python layer, every call into the GL driver excluded), this thread's whole CPU
+time while issuing it (which on a software rasteriser includes the driver's own vertex and
+setup work), the frame time with the GPU finished, and the frame time including the read
+back into a numpy array. The GPU time of
 each pass comes from timer queries in a separate profiled loop (each pass synced), so it
 never slows the frames measured above. ``floor=True`` runs the same passes with a trivial
 fragment shader: the least this machine needs to draw those pixels.
@@ -10,6 +12,8 @@ fragment shader: the least this machine needs to draw those pixels.
 
 from __future__ import annotations
 
+import cProfile
+import pstats
 import statistics
 import time
 
@@ -20,19 +24,38 @@ def _stats(values) -> dict:
     return {"median": statistics.median(values), "min": min(values), "max": max(values)}
 
 
+def _is_driver_call(function: tuple) -> bool:
+    """A cProfile entry of a method of moderngl's extension (``mgl.*``): a call into GL."""
+    filename, _, name = function
+    return filename == "~" and "of 'mgl." in name
+
+
+def python_time_ms(renderer, **kwargs) -> float:
+    """One frame's Python time: cProfile's own time of every function but the GL driver calls
+    (the profiler's overhead is counted in, so this errs high)."""
+    profile = cProfile.Profile()
+    renderer.ctx.finish()
+    profile.enable()
+    renderer.draw(**kwargs)
+    profile.disable()
+    entries = pstats.Stats(profile).stats  # function -> (calls, primitive calls, own time, cumulative, callers)
+    return 1000.0 * sum(own for function, (_, _, own, _, _) in entries.items() if not _is_driver_call(function))
+
+
 def measure(renderer, frames: int = 20, warmup: int = 3, pipeline: str = "single-pass", ts_size=None) -> dict:
     kwargs = {"pipeline": pipeline, "ts_size": ts_size}
     ctx = renderer.ctx
     for _ in range(warmup):  # compile, allocate, fill caches
         renderer.render(**kwargs)
-    python_ms, frame_ms, readback_ms = [], [], []
+    issuing_ms, frame_ms, readback_ms = [], [], []
     for _ in range(frames):
         ctx.finish()
         wall, cpu = time.perf_counter(), time.thread_time()
         renderer.draw(**kwargs)
-        python_ms.append((time.thread_time() - cpu) * 1000.0)
+        issuing_ms.append((time.thread_time() - cpu) * 1000.0)
         ctx.finish()
         frame_ms.append((time.perf_counter() - wall) * 1000.0)
+    python_ms = [python_time_ms(renderer, **kwargs) for _ in range(frames)]
     for _ in range(frames):
         ctx.finish()
         wall = time.perf_counter()
@@ -55,6 +78,7 @@ def measure(renderer, frames: int = 20, warmup: int = 3, pipeline: str = "single
         "frame_ms": frame,
         "readback_frame_ms": _stats(readback_ms),
         "python_ms": _stats(python_ms),
+        "issuing_cpu_ms": _stats(issuing_ms),
         "fps": 1000.0 / frame["median"],
         "passes": [{"name": name, "gpu_ms": _stats(values)} for name, values in passes.items()],
         "size": list(renderer.size),

@@ -38,6 +38,8 @@ def bench(
         check_pipeline(pipeline)
         if ts_size is not None:
             check_ts_size(ts_size)
+        if not 0 <= samples <= 16:
+            raise DermisError(f"--samples {samples} is out of range [0, 16]")
         if not 1 <= frames <= 10000:
             raise DermisError(f"--frames {frames} is out of range [1, 10000]")
         dims = [parse_size(s) for s in (sizes or ["1280x720"])]
@@ -61,7 +63,8 @@ def bench(
         for column in ("figure", "median ms", "min ms", "max ms"):
             table.add_column(column, justify="right" if column != "figure" else "left")
         rows = [("frame (GPU finished)", r["frame_ms"]), ("frame + read back", r["readback_frame_ms"]),
-                ("Python per frame", r["python_ms"])]
+                ("Python per frame", r["python_ms"]),
+                ("issuing thread CPU", r["issuing_cpu_ms"])]
         rows += [(f"  pass {p['name']} (GPU)", p["gpu_ms"]) for p in r["passes"]]
         if "floor" in r:
             rows.append(("raster floor frame", r["floor"]["frame_ms"]))

@@ -436,7 +436,9 @@ class Renderer:
 
         # --- PASS 4 (post-blur only; else the output pass averages the samples itself): resolve
         hdr = None
-        if post_blur or not self.samples:
+        if not self.samples:
+            hdr = targets.msaa_texture  # one sample: nothing to resolve
+        elif post_blur:
             with self._pass("resolve"):
                 ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
             hdr = targets.resolved_texture
