@@ -33,3 +33,25 @@ def test_bench_texture_space_reports_its_passes():
 def test_bench_refuses_bad_flags():
     result = CliRunner().invoke(app, ["bench", "--frames", "0"])
     assert result.exit_code == 2 and "--frames" in result.output
+
+
+def test_moving_view_redraws_the_shadow_maps_every_frame_and_a_static_one_never(ctx):
+    from dermis.bench import measure
+    from dermis.render.renderer import Renderer
+    from dermis.scene.scene import load_scene
+
+    scene = load_scene()
+    with Renderer(scene, size=(48, 32), ctx=ctx) as renderer:
+        drawn = []
+        shadow_pass = renderer._shadow_pass
+        renderer._shadow_pass = lambda projections: (drawn.append(1), shadow_pass(projections))
+        renderer.render()
+        static = measure(renderer, frames=2, warmup=0)
+        static_draws = len(drawn)
+        moving = measure(renderer, frames=2, warmup=0, moving=True)
+        assert renderer.scene is scene  # the view is put back
+    # the profiled frames invalidate on purpose: max(3, frames // 4) = 3 of them
+    profiled = 3
+    assert static["moving"] is False and moving["moving"] is True
+    assert static_draws - 1 == profiled                     # the first render drew them; static frames reused them
+    assert len(drawn) - static_draws >= 3 * 2 + profiled    # frame, Python and read-back loops redrew them

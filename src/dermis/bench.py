@@ -13,9 +13,12 @@ fragment shader: the least this machine needs to draw those pixels.
 from __future__ import annotations
 
 import cProfile
+import itertools
 import pstats
 import statistics
 import time
+from contextlib import contextmanager
+from dataclasses import replace
 
 from .render.context import renderer_name
 
@@ -42,21 +45,46 @@ def python_time_ms(renderer, **kwargs) -> float:
     return 1000.0 * sum(own for function, (_, _, own, _, _) in entries.items() if not _is_driver_call(function))
 
 
-def measure(renderer, frames: int = 20, warmup: int = 3, pipeline: str = "single-pass", ts_size=None) -> dict:
-    kwargs = {"pipeline": pipeline, "ts_size": ts_size}
+@contextmanager
+def _moving_view(renderer, moving: bool):
+    """With ``moving``, a callable that changes the view before each frame, as orbiting does: the
+    camera (and the camera-space lights with it) moves by a hair, so every per-view product
+    (uniform blocks, shadow maps) is redone. Without it, the same frame again and again."""
+    scene = renderer.scene
+    steps = itertools.cycle((1e-3, 0.0))  # the first frame already differs from the last static one
+    try:
+        yield (lambda: setattr(renderer, "scene", replace(scene, camera=replace(
+            scene.camera, fov_y=scene.camera.fov_y + next(steps))))) if moving else (lambda: None)
+    finally:
+        renderer.scene = scene
+
+
+def measure(renderer, frames: int = 20, warmup: int = 3, pipeline: str = "single-pass", ts_size=None,
+            moving: bool = False) -> dict:
+    with _moving_view(renderer, moving) as step:
+        return _measure(renderer, frames, warmup, {"pipeline": pipeline, "ts_size": ts_size}, step) | {"moving": moving}
+
+
+def _measure(renderer, frames: int, warmup: int, kwargs: dict, step) -> dict:
+    pipeline = kwargs["pipeline"]
     ctx = renderer.ctx
     for _ in range(warmup):  # compile, allocate, fill caches
         renderer.render(**kwargs)
     issuing_ms, frame_ms, readback_ms = [], [], []
     for _ in range(frames):
+        step()
         ctx.finish()
         wall, cpu = time.perf_counter(), time.thread_time()
         renderer.draw(**kwargs)
         issuing_ms.append((time.thread_time() - cpu) * 1000.0)
         ctx.finish()
         frame_ms.append((time.perf_counter() - wall) * 1000.0)
-    python_ms = [python_time_ms(renderer, **kwargs) for _ in range(frames)]
+    python_ms = []
     for _ in range(frames):
+        step()
+        python_ms.append(python_time_ms(renderer, **kwargs))
+    for _ in range(frames):
+        step()
         ctx.finish()
         wall = time.perf_counter()
         renderer.render(**kwargs)
@@ -89,13 +117,14 @@ def measure(renderer, frames: int = 20, warmup: int = 3, pipeline: str = "single
     }
 
 
-def bench(renderer, frames: int = 20, pipeline: str = "single-pass", ts_size=None, floor: bool = False) -> dict:
+def bench(renderer, frames: int = 20, pipeline: str = "single-pass", ts_size=None, floor: bool = False,
+          moving: bool = False) -> dict:
     """The measurement, and with ``floor`` the same passes unshaded beside it."""
-    result = measure(renderer, frames, pipeline=pipeline, ts_size=ts_size)
+    result = measure(renderer, frames, pipeline=pipeline, ts_size=ts_size, moving=moving)
     if floor:
         renderer.floor = True
         try:
-            result["floor"] = measure(renderer, frames, pipeline=pipeline, ts_size=ts_size)
+            result["floor"] = measure(renderer, frames, pipeline=pipeline, ts_size=ts_size, moving=moving)
         finally:
             renderer.floor = False
         result["shading_over_floor"] = result["frame_ms"]["median"] / result["floor"]["frame_ms"]["median"]

@@ -16,6 +16,8 @@ def bench(
     ts_size: Annotated[Optional[int], typer.Option("--ts-size", help="texture-space resolution")] = None,
     frames: Annotated[int, typer.Option("--frames", help="frames measured per figure")] = 20,
     floor: Annotated[bool, typer.Option("--floor", help="also run the same passes with trivial shaders")] = False,
+    moving: Annotated[bool, typer.Option("--moving", help="change the view every frame, as orbiting does "
+                                                         "(shadow maps redrawn each frame)")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
     maps: Annotated[Optional[list[str]], typer.Option("--map", help="KIND[@srgb|@linear]=PATH, repeatable")] = None,
     uv_origin: Annotated[Optional[str], typer.Option("--uv-origin")] = None,
@@ -48,7 +50,7 @@ def bench(
         with Renderer(scene, size=dims[0], samples=samples) as renderer:
             for size in dims:
                 renderer.size = size
-                results.append(run_bench(renderer, frames, pipeline, ts_size, floor))
+                results.append(run_bench(renderer, frames, pipeline, ts_size, floor, moving))
     except (DermisError, ParamError) as exc:
         raise fail(str(exc)) from None
     if as_json:
@@ -58,7 +60,8 @@ def bench(
 
     for r in results:
         table = Table(title=f"{scene.source}, {r['size'][0]}x{r['size'][1]}, {r['pipeline']}"
-                            f"{' ts ' + str(r['ts_size']) if r['ts_size'] else ''}, {r['samples']}x MSAA, {r['renderer']}",
+                            f"{' ts ' + str(r['ts_size']) if r['ts_size'] else ''}, {r['samples']}x MSAA, "
+                            f"{'view moving' if r['moving'] else 'static view'}, {r['renderer']}",
                       title_justify="left")
         for column in ("figure", "median ms", "min ms", "max ms"):
             table.add_column(column, justify="right" if column != "figure" else "left")

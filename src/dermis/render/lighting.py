@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..scene.camera import Camera, look_at, orthographic, perspective
+from ..scene.camera import Camera, cross3, look_at, orthographic, perspective
 from ..scene.lights import Light
 from .frame_block import MAX_SHADOW_MAPS, FrameLight
 
@@ -16,9 +16,9 @@ def camera_basis(camera: Camera) -> np.ndarray:
     """Columns: the camera's right, up and back (toward the viewer) axes in world space."""
     back = camera.position - camera.target
     back = back / np.linalg.norm(back)
-    right = np.cross(camera.up, back)
+    right = cross3(camera.up, back)
     right /= np.linalg.norm(right)
-    return np.stack([right, np.cross(back, right), back], axis=1)
+    return np.stack([right, cross3(back, right), back], axis=1)
 
 
 def world_vector(light: Light, camera: Camera) -> np.ndarray:

@@ -132,7 +132,7 @@ class Renderer:
         self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._shadows_key = None  # the frame key the shadow atlas was drawn for
         self._frame_ubo = self.ctx.buffer(reserve=4096)
-        lo, hi = scene.mesh.bounds()
+        self._bounds = lo, hi = scene.mesh.bounds()  # the uploaded mesh's, once
         self._center = (lo + hi) / 2.0
         self._radius = float(np.linalg.norm(hi - lo)) / 2.0
 
@@ -241,8 +241,7 @@ class Renderer:
 
     # --- frame ---------------------------------------------------------------------------------
     def camera(self) -> Camera:
-        lo, hi = self.scene.mesh.bounds()
-        return frame_box(self.scene.camera, lo, hi, self.size[0] / self.size[1])
+        return frame_box(self.scene.camera, *self._bounds, self.size[0] / self.size[1])
 
     @staticmethod
     def map_unit(kind: str) -> int:

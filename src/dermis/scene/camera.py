@@ -52,13 +52,19 @@ def check_view(view: str) -> str:
     return view
 
 
+def cross3(a, b) -> np.ndarray:
+    """The cross product of two 3-vectors: np.cross spends ~20 us on axis handling, and a
+    moving view needs a dozen of these a frame."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def look_at(eye, target, up) -> np.ndarray:
     eye, target, up = (np.asarray(v, np.float64) for v in (eye, target, up))
     f = target - eye
     f /= np.linalg.norm(f)
-    s = np.cross(f, up)
+    s = cross3(f, up)
     s /= np.linalg.norm(s)
-    u = np.cross(s, f)
+    u = cross3(s, f)
     m = np.identity(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
     m[:3, 3] = -m[:3, :3] @ eye
@@ -92,12 +98,12 @@ def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -
     if spec.position is not None:
         position = np.asarray(spec.position, np.float64)
         up = np.array([0.0, 1.0, 0.0])
-        if np.linalg.norm(np.cross(position - target, up)) < 1e-9:
+        if np.linalg.norm(cross3(position - target, up)) < 1e-9:
             up = np.array([0.0, 0.0, -1.0])
     else:
         back = np.asarray(VIEW_DIRECTIONS[spec.view])
         up = np.array([0.0, 1.0, 0.0])
-        right = np.cross(-back, up)
+        right = cross3(-back, up)
         ty = math.tan(math.radians(spec.fov_y) / 2.0)
         tx = ty * aspect
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]) - target
