@@ -17,7 +17,7 @@ def test_bench_json_has_every_figure_and_the_floor():
         assert set(data[key]) == {"median", "min", "max"} and data[key]["min"] <= data[key]["median"] <= data[key]["max"]
     assert data["size"] == [64, 48] and data["pipeline"] == "single-pass" and data["renderer"]
     names = [p["name"] for p in data["passes"]]
-    assert names[:4] == ["packs", "shadows", "shade", "output"] and all(p["gpu_ms"]["median"] >= 0 for p in data["passes"])
+    assert names[:6] == ["packs", "shadows", "visibility", "cells", "shade", "output"] and all(p["gpu_ms"]["median"] >= 0 for p in data["passes"])
     assert data["fps"] > 0 and data["floor"]["frame_ms"]["median"] > 0 and data["shading_over_floor"] > 0
 
 

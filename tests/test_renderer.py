@@ -109,10 +109,11 @@ def test_back_faces_are_culled_unless_double_sided(tmp_path, ctx, double_sided):
         assert coverage.max() == 0
 
 
-def test_output_pass_resolves_the_samples_as_the_driver_does(lps_renderer):
-    # without post-blur the output pass averages the samples itself; the driver's resolve of
-    # the same samples, composited the same way, must give the same image
-    renderer = lps_renderer
+def test_output_pass_resolves_the_samples_as_the_driver_does(lps_scene, ctx):
+    # drawing forward without post-blur, the output pass averages the samples itself; the
+    # driver's resolve of the same samples, composited the same way, must give the same image
+    renderer = Renderer(lps_scene, size=SIZE, ctx=ctx)
+    renderer.visibility_buffer = False
     ours = renderer.render(encoding="linear")
     targets = renderer._targets
     renderer.ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
@@ -124,3 +125,38 @@ def test_output_pass_resolves_the_samples_as_the_driver_does(lps_renderer):
     assert renderer.samples == 4 and (0 < hdr[..., 3]).any() and ((hdr[..., 3] > 0.05) & (hdr[..., 3] < 0.95)).any()
     np.testing.assert_allclose(ours[..., :3], expected, rtol=2e-3, atol=2e-3)
     np.testing.assert_allclose(ours[..., 3], hdr[..., 3], atol=2e-3)
+    renderer.release()
+
+
+@pytest.mark.parametrize("samples", [4, 0])
+def test_visibility_buffer_shading_matches_forward_shading(lps_scene, ctx, samples):
+    # the same frame shaded per fragment and from the visibility buffer: the same coverage
+    # sample for sample, the same colour except where one surface occludes another inside a
+    # pixel (one triangle shades such a pixel) and where mip levels differ by a rounding
+    renderer = Renderer(lps_scene, size=(256, 256), samples=samples, ctx=ctx)
+    renderer.visibility_buffer = False
+    forward = renderer.render(encoding="linear")
+    renderer.visibility_buffer = True
+    visibility = renderer.render(encoding="linear")
+    renderer.release()
+    np.testing.assert_allclose(visibility[..., 3], forward[..., 3], atol=1e-3)
+    diff = np.abs(linear_to_srgb(visibility[..., :3]) - linear_to_srgb(forward[..., :3])).max(axis=2) * 255
+    assert (diff > 3).mean() < 0.01 and (diff > 8).mean() < 0.004, ((diff > 3).mean(), (diff > 8).mean())
+
+
+def test_visibility_cells_mark_exactly_the_covered_cells(lps_scene, ctx):
+    from dermis.render.renderer import CELL
+
+    renderer = Renderer(lps_scene, size=(200, 120), ctx=ctx)  # not a multiple of the cell size
+    renderer.render()
+    t = renderer._targets
+    w, h = renderer.size
+    coverage = np.frombuffer(t.coverage_texture.read(), np.float32).reshape(h, w) > 0
+    cols, rows = t.cells_texture.size
+    cells = np.frombuffer(t.cells_texture.read(alignment=1), np.uint8).reshape(rows, cols) > 0
+    padded = np.zeros((rows * CELL, cols * CELL), bool)
+    padded[:h, :w] = coverage
+    expected = padded.reshape(rows, CELL, cols, CELL).any(axis=(1, 3))
+    assert coverage.any() and (~coverage).any()
+    np.testing.assert_array_equal(cells, expected)
+    renderer.release()

@@ -92,6 +92,7 @@ def test_sweat_zero_gives_no_perspiration(head_scene, ctx):
 def test_every_technique_switch_changes_the_final_image(head_scene, ctx, technique):
     scene = replace(head_scene, params=head_scene.params.copy())
     scene.params["sweat"] = 0.9  # so perspiration has beads to show, even through coarse mips
+    scene.params["parallax_scale"] = 0.03  # the default shift is under a texel of this 128 px head
     on = scene.params.copy()
     on.set_technique(technique, True)
     off = scene.params.copy()

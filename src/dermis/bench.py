@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import cProfile
 import itertools
+from pathlib import Path
 import pstats
 import statistics
 import time
@@ -28,14 +29,16 @@ def _stats(values) -> dict:
 
 
 def _is_driver_call(function: tuple) -> bool:
-    """A cProfile entry of a method of moderngl's extension (``mgl.*``): a call into GL."""
+    """A cProfile entry of moderngl: its extension's methods (``mgl.*``, calls into GL) and its thin
+    Python wrappers around them, to which cProfile sometimes books the call's own time."""
     filename, _, name = function
-    return filename == "~" and "of 'mgl." in name
+    return (filename == "~" and "of 'mgl." in name) or Path(filename).parent.name == "moderngl" \
+        or Path(filename).name == "_moderngl.py"
 
 
 def python_time_ms(renderer, **kwargs) -> float:
-    """One frame's Python time: cProfile's own time of every function but the GL driver calls
-    (the profiler's overhead is counted in, so this errs high)."""
+    """One frame's Python time: cProfile's own time of every function but moderngl's (its GL calls
+    and the thin wrappers around them). The profiler's overhead is counted in, so this errs high."""
     profile = cProfile.Profile()
     renderer.ctx.finish()
     profile.enable()
@@ -113,6 +116,7 @@ def _measure(renderer, frames: int, warmup: int, kwargs: dict, step) -> dict:
         "pipeline": pipeline,
         "ts_size": renderer._texture_space.size if pipeline == "texture-space" and renderer._texture_space else None,
         "samples": renderer.samples,
+        "visibility_buffer": renderer.visibility_buffer,
         "renderer": renderer_name(ctx),
     }
 

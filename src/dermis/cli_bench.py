@@ -18,6 +18,8 @@ def bench(
     floor: Annotated[bool, typer.Option("--floor", help="also run the same passes with trivial shaders")] = False,
     moving: Annotated[bool, typer.Option("--moving", help="change the view every frame, as orbiting does "
                                                          "(shadow maps redrawn each frame)")] = False,
+    forward: Annotated[bool, typer.Option("--forward", help="shade every fragment drawn instead of "
+                                                           "a visibility buffer")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
     maps: Annotated[Optional[list[str]], typer.Option("--map", help="KIND[@srgb|@linear]=PATH, repeatable")] = None,
     uv_origin: Annotated[Optional[str], typer.Option("--uv-origin")] = None,
@@ -48,6 +50,7 @@ def bench(
         scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, None, sets, enable, disable, preset)
         results = []
         with Renderer(scene, size=dims[0], samples=samples) as renderer:
+            renderer.visibility_buffer = not forward
             for size in dims:
                 renderer.size = size
                 results.append(run_bench(renderer, frames, pipeline, ts_size, floor, moving))
@@ -61,7 +64,8 @@ def bench(
     for r in results:
         table = Table(title=f"{scene.source}, {r['size'][0]}x{r['size'][1]}, {r['pipeline']}"
                             f"{' ts ' + str(r['ts_size']) if r['ts_size'] else ''}, {r['samples']}x MSAA, "
-                            f"{'view moving' if r['moving'] else 'static view'}, {r['renderer']}",
+                            f"{'view moving' if r['moving'] else 'static view'}, "
+                            f"{'visibility buffer' if r['visibility_buffer'] else 'forward'}, {r['renderer']}",
                       title_justify="left")
         for column in ("figure", "median ms", "min ms", "max ms"):
             table.add_column(column, justify="right" if column != "figure" else "left")

@@ -57,5 +57,6 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         owners,
         np.pad(np.zeros((9, 3), np.float32) if env_sh is None else np.asarray(env_sh, np.float32),
                ((0, 0), (0, 1))).reshape(-1),
+        np.linalg.inv(np.asarray(view_proj, np.float64)).astype(np.float32).T.reshape(-1),
     ]
     return np.concatenate(parts).astype(np.float32).tobytes()

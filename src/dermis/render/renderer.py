@@ -38,7 +38,9 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
     ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
-     "t_shadow_atlas", *PACK_SAMPLERS))}
+     "t_shadow_atlas", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
+CELL = 16  # pixels a side of the screen cells the visibility buffer's shading is drawn in
+TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 
 
 def check_size(size) -> tuple[int, int]:
@@ -61,6 +63,15 @@ class _Targets:
     resolved_aux_texture: object
     post: tuple            # (framebuffer, texture) x 2: the post-blur ping-pong
     output: dict
+    visibility: object     # triangle ids per sample, and depth (the visibility buffer)
+    visibility_texture: object
+    shaded: object         # the visibility buffer's shading writes resolved colour and aux here
+    coverage: object       # the ids resolved (> 0: covered), and its framebuffer
+    coverage_texture: object
+    cells: object          # covered screen cells, and its framebuffer
+    cells_texture: object
+    cells_size: tuple      # (columns, rows) of cells
+    cell_vao_buffer: object
 
 
 def check_pipeline(pipeline: str) -> str:
@@ -99,6 +110,10 @@ class Renderer:
         self.last_gpu_timings: dict[str, float] = {}
         self._queries: dict = {}
         self.floor = False  # True: every pass with a trivial fragment shader (the raster floor of `dermis bench`)
+        # Shade a visibility buffer (shaders/visibility.glsl: each pixel once) rather than every fragment
+        # drawn: a scan's triangles are a few pixels big, and a rasteriser runs the fragment shader
+        # for every 2x2 quad (llvmpipe: 4x4 block) each triangle touches. False draws forward.
+        self.visibility_buffer = True
         self._upload_mesh()
         maps = dict(scene.maps)
         if "perspiration" not in maps:  # a generic, tiling noise serves any head (§4)
@@ -156,10 +171,29 @@ class Renderer:
         m = self.scene.mesh
         interleaved = np.hstack([m.positions, m.normals, m.tangents, m.uvs]).astype(np.float32)
         self._vbo = self.ctx.buffer(interleaved.tobytes())
+        # the same vertices and triangles as lookup tables, for shading a visibility buffer
+        vertices = np.zeros((m.vertex_count, 3, 4), np.float32)
+        vertices[:, 0, :3], vertices[:, 0, 3] = m.positions, m.uvs[:, 0]
+        vertices[:, 1, :3], vertices[:, 1, 3] = m.normals, m.uvs[:, 1]
+        vertices[:, 2] = m.tangents
+        triangles = np.zeros((m.triangle_count, 1, 4), np.float32)
+        triangles[:, 0, :3] = m.indices  # exact as floats below 2^24
+        self._vertex_table = self._table_texture(vertices)
+        self._triangle_table = self._table_texture(triangles)
         self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
 
+    def _table_texture(self, items: np.ndarray):
+        """(N, k, 4) float32 items as an RGBA32F texture, TABLE_ROW items (k texels each) a row."""
+        n, k, _ = items.shape
+        rows = -(-n // TABLE_ROW)
+        padded = np.zeros((rows * TABLE_ROW, k, 4), np.float32)
+        padded[:n] = items
+        texture = self.ctx.texture((TABLE_ROW * k, rows), 4, padded.tobytes(), dtype="f4")
+        texture.filter = (self.ctx.NEAREST, self.ctx.NEAREST)
+        return texture
+
     def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset()):
-        if self.floor and fragment not in ("shadow.frag", "map_packs.frag"):
+        if self.floor and fragment not in ("shadow.frag", "map_packs.frag", "visibility.frag", "visibility_cells.frag"):
             fragment = "floor.frag"  # same passes, same targets, the least shading there can be
         key = (vertex, fragment, defines)
         if key not in self._programs:
@@ -223,16 +257,38 @@ class Renderer:
             "f1": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f1")]),
             "f4": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")]),
         }
+        ids = ctx.texture(size, 1, samples=self.samples, dtype="f4")
+        ids.filter = (ctx.NEAREST, ctx.NEAREST)
+        visibility = ctx.framebuffer(color_attachments=[ids],
+                                     depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples))
+        shaded = ctx.framebuffer(color_attachments=[resolved_texture, resolved_aux_texture])
+        coverage_texture = ctx.texture(size, 1, dtype="f4")
+        coverage_texture.filter = (ctx.NEAREST, ctx.NEAREST)
+        cols, rows = -(-size[0] // CELL), -(-size[1] // CELL)
+        cells_texture = ctx.texture((cols, rows), 1, dtype="f1")
+        cells_texture.filter = (ctx.NEAREST, ctx.NEAREST)
+        cell, corner = np.meshgrid(np.arange(cols * rows), np.arange(6), indexing="ij")
+        quad = np.array([(0, 0), (1, 0), (1, 1), (0, 0), (1, 1), (0, 1)], np.float32)
+        grid = np.concatenate([np.stack([cell % cols, cell // cols], -1).reshape(-1, 2).astype(np.float32),
+                               quad[corner.reshape(-1)]], axis=1)
+        cell_buffer = ctx.buffer(grid.astype(np.float32).tobytes())
         self._targets = _Targets(size, msaa, msaa_colour, views, colour, ctx.framebuffer(color_attachments=[resolved_texture]),
                                  resolved_texture, ctx.framebuffer(color_attachments=[resolved_aux_texture]),
-                                 resolved_aux_texture, tuple(post), output)
+                                 resolved_aux_texture, tuple(post), output, visibility, ids, shaded,
+                                 ctx.framebuffer(color_attachments=[coverage_texture]), coverage_texture,
+                                 ctx.framebuffer(color_attachments=[cells_texture]), cells_texture, (cols, rows),
+                                 cell_buffer)
         return self._targets
 
     def _release_targets(self) -> None:
         t = self._targets
-        for view in (*t.msaa_views, t.msaa_colour):
-            view.release()  # its attachments belong to t.msaa
-        for fbo in (t.msaa, t.resolved, t.resolved_aux, *(f for f, _ in t.post), *t.output.values()):
+        for view in (*t.msaa_views, t.msaa_colour, t.shaded):
+            view.release()  # its attachments belong to other framebuffers
+        t.cell_vao_buffer.release()
+        for key in [k for k in self._vaos if isinstance(k, tuple) and k[0] == "cells"]:
+            self._vaos.pop(key).release()
+        for fbo in (t.msaa, t.resolved, t.resolved_aux, *(f for f, _ in t.post), *t.output.values(), t.visibility,
+                    t.coverage, t.cells):
             for attachment in (*fbo.color_attachments, fbo.depth_attachment):
                 if attachment is not None:
                     attachment.release()
@@ -420,33 +476,19 @@ class Renderer:
             ts.blurred.use(location=_OWN_UNITS["t_ts_light"])
             defines = defines | {"TS_FINAL"}
 
-        # --- PASS 3: shade the skin into the multisampled HDR target
-        skin = self._program("surface.vert", "skin.frag", defines)
         post_blur = params.enabled("post-blur") and not spec.data
-        with self._pass("shade"):
-            target = targets.msaa if post_blur else targets.msaa_colour
-            target.use()
-            ctx.viewport = (0, 0, *self.size)
-            target.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            # back faces culled unless the material is double-sided (glTF's rule): on a software
-            # rasteriser the hidden back of the head otherwise costs as much as the face
-            ctx.enable_only(ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE)
-            self._mesh_vao(skin).render()
-
-        # --- PASS 4 (post-blur only; else the output pass averages the samples itself): resolve
-        hdr = None
-        if not self.samples:
-            hdr = targets.msaa_texture  # one sample: nothing to resolve
-        elif post_blur:
-            with self._pass("resolve"):
-                ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
-            hdr = targets.resolved_texture
+        cull = ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE
+        if self.visibility_buffer:
+            hdr = self._shade_visibility_buffer(targets, defines, cull)
+        else:
+            hdr = self._shade_forward(targets, defines, cull, post_blur)
 
         # --- PASS 5 (post-blur only): blur where Eq. 4's translucency says, u then v
         ctx.disable(ctx.DEPTH_TEST)
         if post_blur:
             with self._pass("post-blur"):
-                ctx.copy_framebuffer(targets.resolved_aux, targets.msaa_views[1])
+                if not self.visibility_buffer:
+                    ctx.copy_framebuffer(targets.resolved_aux, targets.msaa_views[1])
                 blur = self._program("fullscreen.vert", "post_blur.frag")
                 targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
                 for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
@@ -472,6 +514,70 @@ class Renderer:
             self._fullscreen(post)
         return out, ("f1" if encoding == "srgb" else "f4")
 
+    def _shade_visibility_buffer(self, targets, defines, cull):
+        ctx = self.ctx
+        with self._pass("visibility"):
+            targets.visibility.use()
+            ctx.viewport = (0, 0, *self.size)
+            targets.visibility.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            ctx.enable_only(cull)
+            self._mesh_vao(self._program("surface.vert", "visibility.frag")).render()
+        multisampled = self.samples > 0
+        skin = self._program("visibility_cells.vert", "skin.frag",
+                             defines | {"VISIBILITY"} | ({"VISIBILITY_MS"} if multisampled else set()))
+        with self._pass("cells"):
+            ctx.enable_only(ctx.NOTHING)
+            if multisampled:
+                ctx.copy_framebuffer(targets.coverage, targets.visibility)
+                coverage = targets.coverage_texture
+            else:
+                coverage = targets.visibility_texture
+            targets.cells.use()
+            ctx.viewport = (0, 0, *targets.cells_size)
+            cells = self._program("fullscreen.vert", "visibility_cells.frag")
+            coverage.use(location=_OWN_UNITS["t_coverage"])
+            set_uniform(cells, "u_cell", CELL)
+            self._fullscreen(cells)
+        with self._pass("shade"):
+            targets.shaded.use()
+            ctx.viewport = (0, 0, *self.size)
+            targets.shaded.clear(0.0, 0.0, 0.0, 0.0)
+            targets.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
+            self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
+            self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
+            targets.cells_texture.use(location=_OWN_UNITS["t_cells"])
+            set_uniform(skin, "u_samples", max(self.samples, 1))
+            set_uniform(skin, "u_cell", CELL)
+            set_uniform(skin, "u_viewport", tuple(float(v) for v in self.size))
+            key = ("cells", id(skin), id(targets.cell_vao_buffer))
+            if key not in self._vaos:
+                self._vaos[key] = ctx.vertex_array(skin, [(targets.cell_vao_buffer, "2f 2f", "in_cell", "in_corner")])
+            self._vaos[key].render()
+        return targets.resolved_texture
+
+    def _shade_forward(self, targets, defines, cull, post_blur):
+        ctx = self.ctx
+        skin = self._program("surface.vert", "skin.frag", defines)
+        with self._pass("shade"):
+            target = targets.msaa if post_blur else targets.msaa_colour
+            target.use()
+            ctx.viewport = (0, 0, *self.size)
+            target.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            # back faces culled unless the material is double-sided (glTF's rule): on a software
+            # rasteriser the hidden back of the head otherwise costs as much as the face
+            ctx.enable_only(cull)
+            self._mesh_vao(skin).render()
+
+        # --- PASS 4 (post-blur only; else the output pass averages the samples itself): resolve
+        hdr = None
+        if not self.samples:
+            hdr = targets.msaa_texture  # one sample: nothing to resolve
+        elif post_blur:
+            with self._pass("resolve"):
+                ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
+            hdr = targets.resolved_texture
+        return hdr
+
     def invalidate(self) -> None:
         """Redraw what frames reuse (map packs, shadow maps) on the next frame, e.g. after a
         shader edit; parameter, light and view changes are noticed without this."""
@@ -486,7 +592,8 @@ class Renderer:
         self._packs.release()
         self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
-                 self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
+                 self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance, self._vertex_table,
+                 self._triangle_table]
         owned += [self._shadow_fbo, self._shadow_atlas]
         for obj in owned:
             obj.release()

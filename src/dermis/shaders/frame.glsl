@@ -16,6 +16,7 @@ layout(std140) uniform Frame {
     vec4 u_shadow_texel;                    // x, y: world size of one texel of shadow map 0, 1
     vec4 u_shadow_light;                    // x, y: the light shadow map 0, 1 belongs to; z: maps in use
     vec4 u_env_sh[9];                       // rgb: SH9 of the environment's E(n)/pi (cosine-convolved)
+    mat4 u_inv_view_proj;                   // clip -> world: the view rays of a visibility buffer's pixels
 };
 
 int light_count() { return int(u_scene.y); }

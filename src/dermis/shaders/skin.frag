@@ -15,10 +15,7 @@
 #include "skin_rim.glsl"
 #include "skin_layers.glsl"
 
-in vec3 v_world_pos;
-in vec3 v_normal;
-in vec4 v_tangent;
-in vec2 v_uv;
+#include "surface_point.glsl"
 
 uniform sampler2D t_color;            // sRGB textures decode to linear when sampled
 uniform sampler2D t_sss;
@@ -49,24 +46,28 @@ float shadow_visibility(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
     return mix(1.0, shadow_pcf(t_shadow_atlas, slot, c.xyz / c.w, u_shadow_softness), u_shadow_strength);
 }
 
-void main() {
-    vec3 N_geom = normalize(v_normal);
+// Every technique at one surface point: the shaded colour (or the layer asked for) and the aux
+// output. Called once per fragment when drawing forward, once per pixel when shading a
+// visibility buffer (visibility.glsl).
+void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
+    vec3 v_world_pos = s.world_pos;
+    vec3 N_geom = normalize(s.normal);
 #ifndef TS_IRRADIANCE
-    if (!gl_FrontFacing) N_geom = -N_geom;   // open meshes show their inside at the cut (not in UV space)
+    if (!s.front_facing) N_geom = -N_geom;   // open meshes show their inside at the cut (not in UV space)
 #endif
     vec3 V = normalize(u_camera_pos.xyz - v_world_pos);
-    vec4 T = v_tangent;
-    vec2 uv = v_uv;
+    vec4 T = s.tangent;
+    vec2 uv = s.uv;
 
 #ifdef TECH_PARALLAX
-    uv = parallax_offset_limited(uv, texture(t_mask_pack, uv).b, world_to_tangent(V, N_geom, T), u_parallax_scale);
+    uv = parallax_offset_limited(uv, SAMPLE_MAP(t_mask_pack, uv).b, world_to_tangent(V, N_geom, T), u_parallax_scale);
 #endif
-    vec4 surface = texture(t_surface_pack, uv);
-    vec4 masks = texture(t_mask_pack, uv);
+    vec4 surface = SAMPLE_MAP(t_surface_pack, uv);
+    vec4 masks = SAMPLE_MAP(t_mask_pack, uv);
 
     // --- §2 detail: the detail normal map merged with the bump normals (map_packs.frag), and
     // the blurred normal of Eq. 1, in tangent space
-    vec4 normals = texture(t_normal_pack, uv);
+    vec4 normals = SAMPLE_MAP(t_normal_pack, uv);
     vec3 n_detail = decode_normal_xy(normals.xy);
     vec3 n_blurred = decode_normal_xy(normals.zw);
     vec3 N_blurred = tangent_to_world(n_blurred, N_geom, T);
@@ -98,11 +99,11 @@ void main() {
     vec3 N = tangent_to_world(scale_normal_tilt(n_detail, detail), N_geom, T);
     vec3 N_spec = tangent_to_world(scale_normal_tilt(n_detail, detail * u_detail_highlight), N_geom, T);
 
-    vec3 albedo = texture(t_color, uv).rgb;
+    vec3 albedo = SAMPLE_MAP(t_color, uv).rgb;
 #ifdef TECH_BACKSCATTER
     N = backscatter_normal(surface_luminance, N, N_blurred, u_backscatter_strength);
 #ifdef HAS_COLOR_SATURATED
-    vec3 saturated = texture(t_color_saturated, uv).rgb;
+    vec3 saturated = SAMPLE_MAP(t_color_saturated, uv).rgb;
 #else
     vec3 saturated = saturate_skin_color(albedo);
 #endif
@@ -119,7 +120,7 @@ void main() {
 #ifdef TECH_PERSPIRATION
     beads = sweat_beads(surface.a, u_sweat, u_sweat_contrast);
 #endif
-    vec3 sss_map = texture(t_sss, uv).rgb;
+    vec3 sss_map = SAMPLE_MAP(t_sss, uv).rgb;
     float tmap = 0.0;
 #ifdef TECH_TRANSLUCENCY
     tmap = translucency_map(normalize(u_object_forward.xyz), V, masks.r, masks.g);
@@ -165,7 +166,7 @@ void main() {
 #endif
     vec3 light = direct * diffuse_map_factor(roughness, u_diffuse_map_strength) / PI + indirect * occlusion;
 #ifdef TS_FINAL
-    light = texture(t_ts_light, uv).rgb;   // lit in texture space and blurred there (§6)
+    light = SAMPLE_MAP(t_ts_light, uv).rgb;   // lit in texture space and blurred there (§6)
 #endif
     vec3 diffuse = albedo * light;
 
@@ -212,10 +213,33 @@ void main() {
 #endif
     float mm = 1000.0 / u_scene.x;
     out_color = vec4(light, 1.0);
-    out_aux = vec4(max(scatter, glow_mask), length(dFdx(v_world_pos)) * mm, length(dFdy(v_world_pos)) * mm, 1.0);
+    out_aux = vec4(max(scatter, glow_mask), length(s.world_pos_dx) * mm, length(s.world_pos_dy) * mm, 1.0);
 #else
     out_color = vec4(select_layer(layer_index(), color, diffuse, specular, perspiration, sss, translucency, rim,
                                   occlusion, key_visibility, N), 1.0);
     out_aux = vec4(glow_mask, 0.0, 0.0, 1.0);
 #endif
 }
+
+#ifdef VISIBILITY
+#include "visibility.glsl"
+#else
+in vec3 v_world_pos;
+in vec3 v_normal;
+in vec4 v_tangent;
+in vec2 v_uv;
+
+void main() {
+    SurfacePoint s;
+    s.world_pos = v_world_pos;
+    s.normal = v_normal;
+    s.tangent = v_tangent;
+    s.uv = v_uv;
+    s.front_facing = gl_FrontFacing;
+    s.world_pos_dx = dFdx(v_world_pos);
+    s.world_pos_dy = dFdy(v_world_pos);
+    s.uv_dx = vec2(0.0);
+    s.uv_dy = vec2(0.0);
+    shade_skin(s, out_color, out_aux);
+}
+#endif

@@ -1,0 +1,95 @@
+// Shading a visibility buffer [Burns & Hunt 2013]: the mesh is first drawn into a multisampled
+// target of triangle ids (visibility.frag); this pass shades each pixel from them and writes the
+// resolved colour. The surface point is rebuilt by intersecting the pixel's view ray with its
+// triangle, with ray differentials for texture filtering.
+uniform sampler2D t_visibility;        // the ids, one sample (VISIBILITY_MS undefined)
+uniform sampler2DMS t_visibility_ms;   // the ids, several samples
+uniform int u_samples;                 // samples per pixel (1 when not multisampled)
+uniform sampler2D t_vertices;          // 3 texels a vertex: (position, u), (normal, v), tangent
+uniform sampler2D t_triangles;         // 1 texel a triangle: its 3 vertex indices (exact floats)
+
+ivec2 table_texel(int index, int width, int per_item, int k) {
+    int per_row = width / per_item;
+    return ivec2((index % per_row) * per_item + k, index / per_row);
+}
+
+// The barycentric (u, v) where ray o + t d meets the plane of triangle (p0, p0 + e1, p0 + e2)
+// [Möller & Trumbore 1997], outside the triangle too (an edge pixel's centre may lie past it).
+vec2 ray_barycentrics(vec3 o, vec3 d, vec3 p0, vec3 e1, vec3 e2) {
+    vec3 pvec = cross(d, e2);
+    float inv_det = 1.0 / dot(e1, pvec);
+    vec3 tvec = o - p0;
+    return vec2(dot(tvec, pvec), dot(d, cross(tvec, e1))) * inv_det;
+}
+
+// The view ray through window position frag (pixels), from the eye.
+vec3 pixel_ray(vec2 frag, vec2 size) {
+    vec4 far = u_inv_view_proj * vec4(frag / size * 2.0 - 1.0, 1.0, 1.0);
+    return far.xyz / far.w - u_camera_pos.xyz;
+}
+
+SurfacePoint reconstruct_surface_point(int triangle, vec2 frag, vec2 size) {
+    vec3 index = texelFetch(t_triangles, table_texel(triangle, textureSize(t_triangles, 0).x, 1, 0), 0).xyz;
+    int width = textureSize(t_vertices, 0).x;
+    vec4 a[3], b[3], c[3];
+    for (int k = 0; k < 3; ++k) {
+        int v = int(index[k]);
+        a[k] = texelFetch(t_vertices, table_texel(v, width, 3, 0), 0);
+        b[k] = texelFetch(t_vertices, table_texel(v, width, 3, 1), 0);
+        c[k] = texelFetch(t_vertices, table_texel(v, width, 3, 2), 0);
+    }
+    vec3 o = u_camera_pos.xyz;
+    vec3 e1 = a[1].xyz - a[0].xyz, e2 = a[2].xyz - a[0].xyz;
+    vec2 bc = ray_barycentrics(o, pixel_ray(frag, size), a[0].xyz, e1, e2);
+    vec2 bx = ray_barycentrics(o, pixel_ray(frag + vec2(1.0, 0.0), size), a[0].xyz, e1, e2) - bc;
+    vec2 by = ray_barycentrics(o, pixel_ray(frag + vec2(0.0, 1.0), size), a[0].xyz, e1, e2) - bc;
+    vec2 uv0 = vec2(a[0].w, b[0].w), uv1 = vec2(a[1].w, b[1].w), uv2 = vec2(a[2].w, b[2].w);
+    vec3 w = vec3(1.0 - bc.x - bc.y, bc);   // at the pixel centre, past the edge too, as MSAA evaluates
+    SurfacePoint s;
+    s.world_pos = a[0].xyz + e1 * bc.x + e2 * bc.y;
+    s.normal = b[0].xyz * w.x + b[1].xyz * w.y + b[2].xyz * w.z;
+    s.tangent = c[0] * w.x + c[1] * w.y + c[2] * w.z;
+    s.uv = uv0 * w.x + uv1 * w.y + uv2 * w.z;
+    // counter-clockwise on screen is the front (glFrontFace's default): the eye sees its normal side
+    s.front_facing = dot(cross(e1, e2), s.world_pos - o) < 0.0;
+    s.world_pos_dx = e1 * bx.x + e2 * bx.y;
+    s.world_pos_dy = e1 * by.x + e2 * by.y;
+    s.uv_dx = (uv1 - uv0) * bx.x + (uv2 - uv0) * bx.y;
+    s.uv_dy = (uv1 - uv0) * by.x + (uv2 - uv0) * by.y;
+    return s;
+}
+
+float visibility_id(ivec2 p, int i) {
+#ifdef VISIBILITY_MS
+    return texelFetch(t_visibility_ms, p, i).r;
+#else
+    return texelFetch(t_visibility, p, 0).r;
+#endif
+}
+
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);
+#ifdef VISIBILITY_MS
+    vec2 size = vec2(textureSize(t_visibility_ms));
+#else
+    vec2 size = vec2(textureSize(t_visibility, 0));
+#endif
+    // One triangle shades the pixel, weighted by the samples the mesh covers: the one under most
+    // samples (ties: the first). Shading a second triangle where two meet would double the cost of
+    // every pixel on a software rasteriser, which runs both sides of a branch; so where one surface
+    // occludes another inside a pixel the edge is resolved at sample precision in coverage only.
+    float id = 0.0, best = 0.0, covered = 0.0;
+    for (int i = 0; i < u_samples; ++i) {
+        float candidate = visibility_id(p, i);
+        if (candidate == 0.0) continue;
+        covered += 1.0;
+        float votes = 0.0;
+        for (int j = 0; j < u_samples; ++j) votes += visibility_id(p, j) == candidate ? 1.0 : 0.0;
+        if (votes > best) { best = votes; id = candidate; }
+    }
+    vec4 c, x;
+    shade_skin(reconstruct_surface_point(max(int(id) - 1, 0), gl_FragCoord.xy, size), c, x);
+    float weight = covered / float(u_samples);
+    out_color = c * weight;
+    out_aux = x * weight;
+}
