@@ -145,18 +145,23 @@ def test_visibility_buffer_shading_matches_forward_shading(lps_scene, ctx, sampl
 
 
 def test_visibility_cells_mark_exactly_the_covered_cells(lps_scene, ctx):
-    from dermis.render.renderer import CELL
+    from dermis.render.cells import CELL
 
     renderer = Renderer(lps_scene, size=(200, 120), ctx=ctx)  # not a multiple of the cell size
     renderer.render()
     t = renderer._targets
     w, h = renderer.size
     coverage = np.frombuffer(t.coverage_texture.read(), np.float32).reshape(h, w) > 0
-    cols, rows = t.cells_texture.size
-    cells = np.frombuffer(t.cells_texture.read(alignment=1), np.uint8).reshape(rows, cols) > 0
+    cells = t.cells.read()
+    rows, cols = cells.shape
     padded = np.zeros((rows * CELL, cols * CELL), bool)
     padded[:h, :w] = coverage
     expected = padded.reshape(rows, CELL, cols, CELL).any(axis=(1, 3))
     assert coverage.any() and (~coverage).any()
     np.testing.assert_array_equal(cells, expected)
+    # with a margin, a cell also counts when coverage lies within that many texels of it
+    t.cells.find(t.coverage_texture, margin=4)
+    grown = np.pad(padded, 4).copy()
+    windows = np.lib.stride_tricks.sliding_window_view(grown, (CELL + 8, CELL + 8))[::CELL, ::CELL]
+    np.testing.assert_array_equal(t.cells.read(), windows.any(axis=(2, 3))[:rows, :cols])
     renderer.release()

@@ -100,7 +100,8 @@ def test_blur_width_is_the_same_in_millimetres_whatever_the_uv_density(ctx):
         aux[..., 3] = 1.0
         ts.dilated_light.write(light.tobytes())
         ts.dilated_aux.write(aux.tobytes())
-        blur = renderer._program("fullscreen.vert", "ts_blur.frag")
+        blur = renderer._program("cells.vert", "ts_blur.frag")
+        ts.find_cells(renderer, ts.dilated_light)
         ts.blur_pass(renderer, blur, radius_mm=4.0, radius_min=0.0, units=_OWN_UNITS)
         out = ts.read("blurred")[..., 0]
         ts.release()
@@ -172,7 +173,8 @@ def test_blur_pass_is_a_gaussian_of_the_width_the_mask_asks(ctx):
         mask[..., 0], mask[..., 1], mask[..., 2], mask[..., 3] = 1.0, 1.0, 1.0, 1.0  # 1 mm per texel
         ts.dilated_light.write(light.astype(np.float16).tobytes())
         ts.dilated_aux.write(mask.astype(np.float16).tobytes())
-        blur = renderer._program("fullscreen.vert", "ts_blur.frag")
+        blur = renderer._program("cells.vert", "ts_blur.frag")
+        ts.find_cells(renderer, ts.dilated_light)
         ts.blur_pass(renderer, blur, radius_mm=2.0 * sigma, radius_min=1.0, units=_OWN_UNITS)
         got = np.frombuffer(ts.half.read(), np.float16).reshape(size, size, 4).astype(np.float32)
         ts.release()
@@ -182,3 +184,21 @@ def test_blur_pass_is_a_gaussian_of_the_width_the_mask_asks(ctx):
     inner = slice(8, size - 8)  # away from the clamped edges
     expected = sum(wi * np.roll(source[..., :3], -o, axis=1) for o, wi in zip(offsets, w)) / w.sum()
     np.testing.assert_allclose(got[inner, inner, :3], expected[inner, inner], atol=2e-3)
+
+
+def test_light_pass_skips_skin_turned_away_without_changing_the_picture(ctx):
+    # a closed head: texels of triangles turned well away from the eye are left unlit, which
+    # must not change the final image; a double-sided mesh (its inside may show) lights them all
+    scene = load_scene()
+    lit, finals = {}, {}
+    for name, view, double_sided in (("front", "front", False), ("back", "back", False), ("all", "front", True)):
+        s = replace(scene, camera=replace(scene.camera, view=view),
+                    mesh=replace(scene.mesh, double_sided=double_sided))
+        with Renderer(s, size=(96, 96), ctx=ctx) as renderer:
+            lit[name] = renderer.render(layer="texture-space-irradiance", pipeline="texture-space", ts_size=256)[..., 3] > 0
+            finals[name] = renderer.render(pipeline="texture-space", ts_size=256).astype(int)
+    assert not ((lit["front"] | lit["back"]) & ~lit["all"]).any()
+    assert lit["front"].mean() < 0.8 * lit["all"].mean() and lit["back"].mean() < 0.8 * lit["all"].mean()
+    assert (lit["front"] & ~lit["back"]).any() and (lit["back"] & ~lit["front"]).any()
+    diff = np.abs(finals["front"] - finals["all"])[..., :3].max(axis=2)
+    assert (diff > 3).mean() < 0.002, (diff > 3).mean()

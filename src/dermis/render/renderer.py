@@ -24,6 +24,7 @@ from .shader_source import set_uniform
 from .context import renderer_name, shared_context
 from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
+from .cells import CoverageCells
 from .map_packs import PACK_SAMPLERS, MapPacks
 from .ramps import upload_ramps
 from .texture_space import MAX_TS_SIZE, MIN_TS_SIZE, TextureSpace, auto_ts_size
@@ -39,7 +40,6 @@ _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
     ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
      "t_shadow_atlas", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
-CELL = 16  # pixels a side of the screen cells the visibility buffer's shading is drawn in
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 
 
@@ -68,10 +68,7 @@ class _Targets:
     shaded: object         # the visibility buffer's shading writes resolved colour and aux here
     coverage: object       # the ids resolved (> 0: covered), and its framebuffer
     coverage_texture: object
-    cells: object          # covered screen cells, and its framebuffer
-    cells_texture: object
-    cells_size: tuple      # (columns, rows) of cells
-    cell_vao_buffer: object
+    cells: CoverageCells   # the screen cells the mesh covers
 
 
 def check_pipeline(pipeline: str) -> str:
@@ -192,10 +189,10 @@ class Renderer:
         texture.filter = (self.ctx.NEAREST, self.ctx.NEAREST)
         return texture
 
-    def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset()):
-        if self.floor and fragment not in ("shadow.frag", "map_packs.frag", "visibility.frag", "visibility_cells.frag"):
+    def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset(), geometry: str | None = None):
+        if self.floor and fragment not in ("shadow.frag", "map_packs.frag", "visibility.frag", "cells.frag"):
             fragment = "floor.frag"  # same passes, same targets, the least shading there can be
-        key = (vertex, fragment, defines)
+        key = (vertex, fragment, defines, geometry)
         if key not in self._programs:
             prelude = uniforms.prelude()
             d = {name: True for name in defines}
@@ -203,6 +200,7 @@ class Renderer:
                 program = self.ctx.program(
                     vertex_shader=shader_source.build(vertex, d, prelude),
                     fragment_shader=shader_source.build(fragment, d, prelude),
+                    geometry_shader=shader_source.build(geometry, d, prelude) if geometry else None,
                 )
             except Exception as exc:  # a shader bug, not a user's mistake: keep the compiler's text
                 raise RuntimeError(f"GLSL compile failed for {vertex}+{fragment} {sorted(defines)}:\n{exc}") from exc
@@ -264,31 +262,20 @@ class Renderer:
         shaded = ctx.framebuffer(color_attachments=[resolved_texture, resolved_aux_texture])
         coverage_texture = ctx.texture(size, 1, dtype="f4")
         coverage_texture.filter = (ctx.NEAREST, ctx.NEAREST)
-        cols, rows = -(-size[0] // CELL), -(-size[1] // CELL)
-        cells_texture = ctx.texture((cols, rows), 1, dtype="f1")
-        cells_texture.filter = (ctx.NEAREST, ctx.NEAREST)
-        cell, corner = np.meshgrid(np.arange(cols * rows), np.arange(6), indexing="ij")
-        quad = np.array([(0, 0), (1, 0), (1, 1), (0, 0), (1, 1), (0, 1)], np.float32)
-        grid = np.concatenate([np.stack([cell % cols, cell // cols], -1).reshape(-1, 2).astype(np.float32),
-                               quad[corner.reshape(-1)]], axis=1)
-        cell_buffer = ctx.buffer(grid.astype(np.float32).tobytes())
         self._targets = _Targets(size, msaa, msaa_colour, views, colour, ctx.framebuffer(color_attachments=[resolved_texture]),
                                  resolved_texture, ctx.framebuffer(color_attachments=[resolved_aux_texture]),
                                  resolved_aux_texture, tuple(post), output, visibility, ids, shaded,
                                  ctx.framebuffer(color_attachments=[coverage_texture]), coverage_texture,
-                                 ctx.framebuffer(color_attachments=[cells_texture]), cells_texture, (cols, rows),
-                                 cell_buffer)
+                                 CoverageCells(self, size))
         return self._targets
 
     def _release_targets(self) -> None:
         t = self._targets
         for view in (*t.msaa_views, t.msaa_colour, t.shaded):
             view.release()  # its attachments belong to other framebuffers
-        t.cell_vao_buffer.release()
-        for key in [k for k in self._vaos if isinstance(k, tuple) and k[0] == "cells"]:
-            self._vaos.pop(key).release()
+        t.cells.release()
         for fbo in (t.msaa, t.resolved, t.resolved_aux, *(f for f, _ in t.post), *t.output.values(), t.visibility,
-                    t.coverage, t.cells):
+                    t.coverage):
             for attachment in (*fbo.color_attachments, fbo.depth_attachment):
                 if attachment is not None:
                     attachment.release()
@@ -387,14 +374,14 @@ class Renderer:
                 self._texture_space.release()
             self._texture_space = TextureSpace(self.ctx, ts_size)
         ts = self._texture_space
-        skin = self._program("ts_unwrap.vert", "skin.frag", defines | {"TS_IRRADIANCE"})
-        find = self._program("fullscreen.vert", "ts_dilate.frag", frozenset({"DILATE_FIND"}))
+        skin = self._program("ts_unwrap.vert", "skin.frag", defines | {"TS_IRRADIANCE"}, "ts_cull.geom")
+        coverage = self._program("ts_unwrap.vert", "floor.frag", geometry="ts_cull.geom")
         dilate = self._program("fullscreen.vert", "ts_dilate.frag")
-        blur = self._program("fullscreen.vert", "ts_blur.frag")
+        blur = self._program("cells.vert", "ts_blur.frag")
         with self._pass("ts-light"):
-            ts.light_pass(self, skin)
+            ts.light_pass(self, skin, coverage)
         with self._pass("ts-dilate"):
-            ts.dilate_pass(self, find, dilate, _OWN_UNITS)
+            ts.dilate_pass(self, dilate, _OWN_UNITS)
         with self._pass("ts-blur"):
             ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)
         return ts
@@ -523,21 +510,13 @@ class Renderer:
             ctx.enable_only(cull)
             self._mesh_vao(self._program("surface.vert", "visibility.frag")).render()
         multisampled = self.samples > 0
-        skin = self._program("visibility_cells.vert", "skin.frag",
+        skin = self._program("cells.vert", "skin.frag",
                              defines | {"VISIBILITY"} | ({"VISIBILITY_MS"} if multisampled else set()))
         with self._pass("cells"):
             ctx.enable_only(ctx.NOTHING)
-            if multisampled:
+            if multisampled:  # resolved, an id is > 0 where any sample shows a triangle
                 ctx.copy_framebuffer(targets.coverage, targets.visibility)
-                coverage = targets.coverage_texture
-            else:
-                coverage = targets.visibility_texture
-            targets.cells.use()
-            ctx.viewport = (0, 0, *targets.cells_size)
-            cells = self._program("fullscreen.vert", "visibility_cells.frag")
-            coverage.use(location=_OWN_UNITS["t_coverage"])
-            set_uniform(cells, "u_cell", CELL)
-            self._fullscreen(cells)
+            targets.cells.find(targets.coverage_texture if multisampled else targets.visibility_texture)
         with self._pass("shade"):
             targets.shaded.use()
             ctx.viewport = (0, 0, *self.size)
@@ -545,14 +524,8 @@ class Renderer:
             targets.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
             self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
             self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
-            targets.cells_texture.use(location=_OWN_UNITS["t_cells"])
             set_uniform(skin, "u_samples", max(self.samples, 1))
-            set_uniform(skin, "u_cell", CELL)
-            set_uniform(skin, "u_viewport", tuple(float(v) for v in self.size))
-            key = ("cells", id(skin), id(targets.cell_vao_buffer))
-            if key not in self._vaos:
-                self._vaos[key] = ctx.vertex_array(skin, [(targets.cell_vao_buffer, "2f 2f", "in_cell", "in_corner")])
-            self._vaos[key].render()
+            targets.cells.draw(skin)
         return targets.resolved_texture
 
     def _shade_forward(self, targets, defines, cull, post_blur):
@@ -583,6 +556,9 @@ class Renderer:
         shader edit; parameter, light and view changes are noticed without this."""
         self._packs.release()
         self._shadows_key = None
+        for cells in (getattr(self._targets, "cells", None), getattr(self._texture_space, "cells", None)):
+            if cells is not None:
+                cells.forget_programs()  # their vertex arrays belong to programs about to be dropped
 
     def release(self) -> None:
         if self._targets is not None:

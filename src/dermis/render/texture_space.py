@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from .cells import CoverageCells
 from .shader_source import set_uniform
 
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
@@ -54,29 +55,52 @@ class TextureSpace:
         self.dilation.filter = (ctx.NEAREST, ctx.NEAREST)
         self.fbo_dilation = ctx.framebuffer(color_attachments=[self.dilation])
         self.dilation_mesh = None  # the mesh the map was searched for
+        self.cells = None          # CoverageCells of this size, made on first use
 
-    def light_pass(self, renderer, skin_program) -> None:
-        """PASS TS-1: light in UV space (no depth test: UV islands do not overlap)."""
+    def light_pass(self, renderer, skin_program, coverage_program) -> None:
+        """PASS TS-1: light in UV space (no depth test: UV islands do not overlap), the triangles
+        turned well away from the eye left out (ts_cull.geom). Once per UV layout, before it: the
+        whole layout's coverage, and from it the dilation map (TS-2)."""
         ctx = self.ctx
         ctx.viewport = (0, 0, self.size, self.size)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
         self.fbo_lit.use()
+        if self.dilation_mesh is not renderer.scene.mesh:
+            self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
+            set_uniform(coverage_program, "u_cull", 0.0)
+            renderer._mesh_vao(coverage_program).render()
+            self._find_dilation_sources(renderer)
+            self.dilation_mesh = renderer.scene.mesh
+            self.fbo_lit.use()
+            ctx.viewport = (0, 0, self.size, self.size)
         self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
+        set_uniform(skin_program, "u_cull", 0.0 if renderer.scene.mesh.double_sided else 1.0)  # open: insides show
         renderer._mesh_vao(skin_program).render()
 
-    def dilate_pass(self, renderer, find_program, dilate_program, units) -> None:
-        """PASS TS-2: fill the texels around each island from its nearest covered texel."""
+    def _find_dilation_sources(self, renderer) -> None:
+        """The dilation map from the layout's coverage in ``self.light`` (ts_dilate.frag, DILATE_FIND)."""
+        find = renderer._program("fullscreen.vert", "ts_dilate.frag", frozenset({"DILATE_FIND"}))
+        self.light.use(location=renderer.own_unit("t_ts_light"))
+        self.fbo_dilation.use()
+        set_uniform(find, "u_radius", DILATE_TEXELS)
+        renderer._fullscreen(find)
+
+    def find_cells(self, renderer, coverage, margin: int = 0) -> None:
+        """The cells the next passes draw over: where ``coverage`` (alpha) is, plus ``margin``."""
+        if self.cells is None:
+            self.cells = CoverageCells(renderer, (self.size, self.size))
+        self.cells.find(coverage, channel=3, margin=margin)
+
+    def dilate_pass(self, renderer, dilate_program, units) -> None:
+        """PASS TS-2: fill the texels around each island from its nearest covered texel; then
+        find the cells holding light, which TS-3 is drawn over."""
         self.ctx.viewport = (0, 0, self.size, self.size)
         self.light.use(location=units["t_ts_light"])
-        if self.dilation_mesh is not renderer.scene.mesh:  # the layout's search, once
-            self.fbo_dilation.use()
-            set_uniform(find_program, "u_radius", DILATE_TEXELS)
-            renderer._fullscreen(find_program)
-            self.dilation_mesh = renderer.scene.mesh
         self.fbo_dilated.use()
         self.aux.use(location=units["t_ts_mask"])
         self.dilation.use(location=units["t_ts_dilation"])
         renderer._fullscreen(dilate_program)
+        self.find_cells(renderer, self.dilated_light)
 
     def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
         """PASS TS-3: the spatially varying separable blur of the dilated light, u then v."""
@@ -87,9 +111,10 @@ class TextureSpace:
         for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
                                        (self.half, self.fbo_blurred, (0.0, 1.0))):
             fbo.use()
+            fbo.clear(0.0, 0.0, 0.0, 0.0)
             source.use(location=units["t_ts_light"])
             set_uniform(blur_program, "u_direction", direction)
-            renderer._fullscreen(blur_program)
+            self.cells.draw(blur_program)
 
     def read(self, which: str) -> np.ndarray:
         """A stage as (size, size, 4) float32, row 0 = v 0 (the top of the texture image)."""
@@ -101,3 +126,5 @@ class TextureSpace:
         for obj in (self.fbo_lit, self.fbo_dilated, self.fbo_half, self.fbo_blurred, self.light, self.aux,
                     self.dilated_light, self.dilated_aux, self.half, self.blurred, self.fbo_dilation, self.dilation):
             obj.release()
+        if self.cells is not None:
+            self.cells.release()

@@ -166,7 +166,11 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
 #endif
     vec3 light = direct * diffuse_map_factor(roughness, u_diffuse_map_strength) / PI + indirect * occlusion;
 #ifdef TS_FINAL
-    light = SAMPLE_MAP(t_ts_light, uv).rgb;   // lit in texture space and blurred there (§6)
+    // lit in texture space and blurred there (§6); texels left unlit (turned away from the eye,
+    // past the dilation) hold no light and no coverage, so dividing by the filtered coverage
+    // averages the lit texels of the bilinear footprint only
+    vec4 ts_light = SAMPLE_MAP(t_ts_light, uv);
+    light = ts_light.rgb / max(ts_light.a, 1e-4);
 #endif
     vec3 diffuse = albedo * light;
 

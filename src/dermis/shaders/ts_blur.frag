@@ -9,7 +9,7 @@ uniform float u_radius_min;     // fraction of the radius where the mask is 0
 
 layout(location = 0) out vec4 out_light;
 
-#define PAIRS 4   // bilinear fetches per side, each the weighted sum of two neighbouring samples
+#define PAIRS 3   // bilinear fetches per side, each the weighted sum of two neighbouring samples
 
 // Gaussian sigma in texels for this texel: the mask scales the radius in mm, the stretch map
 // turns mm into texels along the blur direction.
@@ -27,9 +27,9 @@ void main() {
     if (centre.a <= 0.0 || sigma < 0.35) { out_light = centre; return; }   // nothing to blur here
     vec2 texel = 1.0 / vec2(textureSize(t_ts_light, 0));
     vec2 uv = (vec2(p) + 0.5) * texel;
-    // samples every `spacing` texels out to 3 sigma; at spacing 1 (sigma up to 2.7 texels) they
-    // sit on texel centres, and one bilinear fetch between samples 2i-1 and 2i, placed at their
-    // weighted centre, is exactly their weighted sum: half the fetches of tap-per-sample
+    // samples every `spacing` texels out to 3 sigma; at spacing 1 (sigma up to 2 texels, most of
+    // a face at ts 1024) they sit on texel centres, and one bilinear fetch between samples 2i-1
+    // and 2i, placed at their weighted centre, is exactly their weighted sum: half the fetches
     float spacing = max(3.0 * sigma / float(2 * PAIRS), 1.0);
     int pairs = min(PAIRS, int(ceil(3.0 * sigma / (2.0 * spacing))));
     // colour and coverage interpolate together under bilinear filtering, so a tap half off an

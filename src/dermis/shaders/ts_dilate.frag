@@ -55,9 +55,9 @@ void main() {
         return;
     }
     ivec2 q = ivec2(source.xy);
-    vec3 edge = texelFetch(t_ts_light, q, 0).rgb;
-    vec3 inner = texelFetch(t_ts_light, ivec2(max(source.zw, 0.0)), 0).rgb;
-    out_light = vec4(continue_light(edge, inner, source.z >= 0.0), 1.0);
-    out_mask = vec4(texelFetch(t_ts_mask, q, 0).rgb, 1.0);
+    vec4 edge = texelFetch(t_ts_light, q, 0);   // its coverage is 0 where the light pass clipped it
+    vec4 inner = texelFetch(t_ts_light, ivec2(max(source.zw, 0.0)), 0);
+    out_light = vec4(continue_light(edge.rgb, inner.rgb, source.z >= 0.0 && inner.a > 0.0), edge.a);
+    out_mask = vec4(texelFetch(t_ts_mask, q, 0).rgb, edge.a);
 }
 #endif

@@ -59,10 +59,10 @@ def drop_programs(renderer) -> None:
     VAOs are released first: each refers to a program.
     """
     shader_source.clear_cache()
+    renderer.invalidate()  # packs and shadow maps were drawn by the old programs; cell quads refer to them
     for vao in renderer._vaos.values():
         vao.release()
     renderer._vaos.clear()
     for program in renderer._programs.values():
         program.release()
     renderer._programs.clear()
-    renderer.invalidate()  # the packs and shadow maps were drawn by the old programs

@@ -1,10 +1,10 @@
-// The covered cells as quads (6 vertices a cell, in_cell = its column and row, in_corner = which
-// corner); a cell the mesh does not cover collapses to a point, which draws nothing.
+// The covered cells (cells.frag) as quads, 6 vertices a cell: in_cell = its column and row,
+// in_corner = which corner. A cell without coverage collapses to a point, which draws nothing.
 layout(location = 0) in vec2 in_cell;
 layout(location = 1) in vec2 in_corner;
 uniform sampler2D t_cells;
 uniform int u_cell;
-uniform vec2 u_viewport;   // pixels
+uniform vec2 u_viewport;   // texels of the target
 
 void main() {
     bool covered = texelFetch(t_cells, ivec2(in_cell), 0).r > 0.0;
