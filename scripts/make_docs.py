@@ -156,7 +156,8 @@ def techniques_markdown() -> str:
             "size on screen), dilates it across UV island borders by continuing the light (no seams), blurs it with a "
             "separable gaussian whose radius is `ts_blur_mm` millimetres on the skin scaled by the mask (sssFactor and "
             "translucency), turned into texels by a stretch map, and shades the final image from it, adding the "
-            "specular terms.", "",
+            "specular terms. Skin turned well away from the eye is not lit (it shows black in these layers): it cannot "
+            "be seen, and the blur's reach past the silhouette is kept.", "",
             "| stage | layer |", "| --- | --- |",
             "| the UV-space light before the blur | `texture-space-irradiance` ![](images/ts-irradiance.png) |",
             "| after the blur | `texture-space-blurred` ![](images/ts-blurred.png) |",

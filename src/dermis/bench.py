@@ -37,9 +37,11 @@ def _is_driver_call(function: tuple) -> bool:
 
 
 def python_time_ms(renderer, **kwargs) -> float:
-    """One frame's Python time: cProfile's own time of every function but moderngl's (its GL calls
-    and the thin wrappers around them). The profiler's overhead is counted in, so this errs high."""
-    profile = cProfile.Profile()
+    """One frame's Python time: cProfile's own CPU time of every function but moderngl's (its GL calls
+    and the thin wrappers around them). CPU time, because a GL call that waits for the rasteriser
+    (a blit waits for the pass before it) is sometimes booked to its Python caller; the profiler's
+    own overhead is counted in, so this errs high."""
+    profile = cProfile.Profile(time.thread_time)
     renderer.ctx.finish()
     profile.enable()
     renderer.draw(**kwargs)
