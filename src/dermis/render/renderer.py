@@ -463,6 +463,8 @@ class Renderer:
             ts.blurred.use(location=_OWN_UNITS["t_ts_light"])
             defines = defines | {"TS_FINAL"}
 
+        # --- PASS 3 (and 4): shade the skin, resolved into HDR (or multisampled, drawing forward).
+        # Back faces culled unless the material is double-sided (glTF's rule).
         post_blur = params.enabled("post-blur") and not spec.data
         cull = ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE
         if self.visibility_buffer:
