@@ -13,6 +13,7 @@ fragment shader: the least this machine needs to draw those pixels.
 from __future__ import annotations
 
 import cProfile
+import functools
 import itertools
 from pathlib import Path
 import pstats
@@ -36,18 +37,43 @@ def _is_driver_call(function: tuple) -> bool:
         or Path(filename).name == "_moderngl.py"
 
 
+def _noop() -> None:
+    pass
+
+
+@functools.lru_cache(maxsize=None)
+def profiler_cost_per_call_s() -> float:
+    """What cProfile (with a CPU-time clock) books per function call on this machine, measured on
+    an empty function, as Python's own profile module calibrates itself."""
+    calls = 20000
+    profile = cProfile.Profile(time.thread_time)
+    profile.enable()
+    for _ in range(calls):
+        _noop()
+    profile.disable()
+    entries = pstats.Stats(profile).stats
+    booked = sum(own for _, _, own, _, _ in entries.values())
+    start = time.thread_time()
+    for _ in range(calls):
+        _noop()
+    bare = time.thread_time() - start
+    return max(booked - bare, 0.0) / sum(calls for _, calls, _, _, _ in entries.values())
+
+
 def python_time_ms(renderer, **kwargs) -> float:
-    """One frame's Python time: cProfile's own CPU time of every function but moderngl's (its GL calls
-    and the thin wrappers around them). CPU time, because a GL call that waits for the rasteriser
-    (a blit waits for the pass before it) is sometimes booked to its Python caller; the profiler's
-    own overhead is counted in, so this errs high."""
+    """One frame's Python time: cProfile's own CPU time of every function but moderngl's (its GL
+    calls and the thin wrappers around them), less the profiler's own measured cost per call. CPU
+    time, because a GL call that waits for the rasteriser (a blit waits for the pass before it) is
+    sometimes booked to its Python caller."""
     profile = cProfile.Profile(time.thread_time)
     renderer.ctx.finish()
     profile.enable()
     renderer.draw(**kwargs)
     profile.disable()
     entries = pstats.Stats(profile).stats  # function -> (calls, primitive calls, own time, cumulative, callers)
-    return 1000.0 * sum(own for function, (_, _, own, _, _) in entries.items() if not _is_driver_call(function))
+    own = sum(own for function, (_, _, own, _, _) in entries.items() if not _is_driver_call(function))
+    calls = sum(calls for _, calls, _, _, _ in entries.values())
+    return 1000.0 * max(own - calls * profiler_cost_per_call_s(), 0.0)
 
 
 @contextmanager

@@ -24,6 +24,17 @@ class FrameLight:
     shadow_slot: int
 
 
+_IDENTITIES = np.tile(np.identity(4, np.float32), (MAX_SHADOW_MAPS, 1, 1))
+
+
+def _sh_rows(env_sh) -> np.ndarray:
+    """The SH9 coefficients as nine std140 vec4 rows."""
+    rows = np.zeros((9, 4), np.float32)
+    if env_sh is not None:
+        rows[:, :3] = env_sh
+    return rows.reshape(-1)
+
+
 def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter: float, layer_index: int,
                shadow_matrices=(), shadow_texels=(), object_forward=(0.0, 0.0, 1.0), env_mean=(0, 0, 0, 0),
                env_sh=None) -> bytes:
@@ -34,7 +45,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
     for i, light in enumerate(lights):
         vectors[i] = (*light.vector, 1.0 if light.is_point else 0.0)
         radiance[i] = (*light.radiance, 0.0)
-    shadows = np.tile(np.identity(4, np.float32), (MAX_SHADOW_MAPS, 1, 1))
+    shadows = _IDENTITIES.copy()
     texels = np.zeros(4, np.float32)
     owners = np.full(4, -1.0, np.float32)  # x, y: the light each map belongs to; z: maps in use
     for i, light in enumerate(lights):
@@ -55,8 +66,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         np.asarray(env_mean, np.float32),
         texels,
         owners,
-        np.pad(np.zeros((9, 3), np.float32) if env_sh is None else np.asarray(env_sh, np.float32),
-               ((0, 0), (0, 1))).reshape(-1),
+        _sh_rows(env_sh),
         np.linalg.inv(np.asarray(view_proj, np.float64)).astype(np.float32).T.reshape(-1),
     ]
     return np.concatenate(parts).astype(np.float32).tobytes()

@@ -52,23 +52,27 @@ def check_view(view: str) -> str:
     return view
 
 
+# Per-frame camera and light math works on 3-vectors, where numpy's general routines
+# (np.cross, np.linalg.norm, np.identity) spend more time on dispatch than on arithmetic; a moving
+# view recomputes a few dozen of these a frame, so these small helpers keep it well under 1 ms.
 def cross3(a, b) -> np.ndarray:
-    """The cross product of two 3-vectors: np.cross spends ~20 us on axis handling, and a
-    moving view needs a dozen of these a frame."""
+    """The cross product of two 3-vectors."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def norm3(v) -> float:
+    """The length of a 3-vector."""
+    return math.sqrt(float(v[0]) * v[0] + float(v[1]) * v[1] + float(v[2]) * v[2])
 
 
 def look_at(eye, target, up) -> np.ndarray:
     eye, target, up = (np.asarray(v, np.float64) for v in (eye, target, up))
     f = target - eye
-    f /= np.linalg.norm(f)
+    f = f / norm3(f)
     s = cross3(f, up)
-    s /= np.linalg.norm(s)
+    s = s / norm3(s)
     u = cross3(s, f)
-    m = np.identity(4)
-    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[:3, 3] = -m[:3, :3] @ eye
-    return m
+    return np.array([[*s, -float(s @ eye)], [*u, -float(u @ eye)], [*-f, float(f @ eye)], [0.0, 0.0, 0.0, 1.0]])
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
@@ -82,11 +86,8 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
 
 
 def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.ndarray:
-    m = np.identity(4)
-    m[0, 0], m[1, 1] = 1.0 / half_w, 1.0 / half_h
-    m[2, 2] = -2.0 / (far - near)
-    m[2, 3] = -(far + near) / (far - near)
-    return m
+    return np.array([[1.0 / half_w, 0.0, 0.0, 0.0], [0.0, 1.0 / half_h, 0.0, 0.0],
+                     [0.0, 0.0, -2.0 / (far - near), -(far + near) / (far - near)], [0.0, 0.0, 0.0, 1.0]])
 
 
 def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -> Camera:
@@ -94,11 +95,11 @@ def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -
     check_view(spec.view)
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
     target = np.asarray(spec.target, np.float64) if spec.target is not None else (lo + hi) / 2.0
-    radius = float(np.linalg.norm(hi - lo)) / 2.0 or 1.0
+    radius = norm3(hi - lo) / 2.0 or 1.0
     if spec.position is not None:
         position = np.asarray(spec.position, np.float64)
         up = np.array([0.0, 1.0, 0.0])
-        if np.linalg.norm(cross3(position - target, up)) < 1e-9:
+        if norm3(cross3(position - target, up)) < 1e-9:
             up = np.array([0.0, 0.0, -1.0])
     else:
         back = np.asarray(VIEW_DIRECTIONS[spec.view])
@@ -111,6 +112,6 @@ def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -
         along = corners @ back
         need = np.maximum(np.abs(corners @ right) / tx, np.abs(corners @ up) / ty) * spec.margin + along
         position = target + back * float(need.max())
-    distance = float(np.linalg.norm(position - target))
+    distance = norm3(position - target)
     near = max(distance - 2.0 * radius, distance * 0.02)
     return Camera(position, target, up, spec.fov_y, near, distance + 2.0 * radius)
