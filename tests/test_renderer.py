@@ -165,3 +165,16 @@ def test_visibility_cells_mark_exactly_the_covered_cells(lps_scene, ctx):
     windows = np.lib.stride_tricks.sliding_window_view(grown, (CELL + 8, CELL + 8))[::CELL, ::CELL]
     np.testing.assert_array_equal(t.cells.read(), windows.any(axis=(2, 3))[:rows, :cols])
     renderer.release()
+
+
+def test_background_is_the_parameter_in_every_encoding(lps_scene, ctx):
+    # only the covered cells are shaded; the rest is cleared to what the output pass would write
+    renderer = Renderer(lps_scene, size=(64, 48), ctx=ctx)
+    background = np.asarray(lps_scene.params["background"], np.float32)
+    linear = renderer.render(encoding="linear")
+    srgb = renderer.render(encoding="srgb")
+    normals = renderer.render(layer="normals", encoding="linear")
+    renderer.release()
+    np.testing.assert_allclose(linear[0, 0], [*background, 0.0], atol=1e-6)
+    np.testing.assert_allclose(srgb[0, 0, :3], np.rint(linear_to_srgb(background) * 255), atol=1)
+    assert srgb[0, 0, 3] == 0 and np.all(normals[0, 0] == 0)

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..bake.environment import EnvironmentCubes, default_environment, irradiance_sh9
 from ..errors import DermisError
+from ..images import linear_to_srgb
 from ..params import LAYER_NAMES, PIPELINES, TECHNIQUES, Params, layer as layer_spec
 from ..scene.camera import Camera, frame_box
 from ..scene.maps import MAP_KINDS
@@ -69,6 +70,15 @@ class _Targets:
     coverage: object       # the ids resolved (> 0: covered), and its framebuffer
     coverage_texture: object
     cells: CoverageCells   # the screen cells the mesh covers
+
+
+def encoded_background(params: Params, mode: str) -> tuple[float, float, float]:
+    """The background as post_output.frag writes it where nothing was drawn: linear, sRGB-encoded,
+    or zero for data layers."""
+    if mode == "data":
+        return (0.0, 0.0, 0.0)
+    background = np.asarray(params["background"], np.float64)
+    return tuple(float(v) for v in (linear_to_srgb(background) if mode == "srgb" else background))
 
 
 def check_pipeline(pipeline: str) -> str:
@@ -492,15 +502,23 @@ class Renderer:
         out = targets.output["f1" if encoding == "srgb" else "f4"]
         with self._pass("output"):
             out.use()
+            # shaded from the visibility buffer, only the covered cells hold anything: the rest is
+            # the background, which a clear writes exactly as the shader would (alpha 0)
+            over_cells = self.visibility_buffer and not post_blur
+            vertex = "cells.vert" if over_cells else "fullscreen.vert"
             if hdr is None:
-                post = self._program("fullscreen.vert", "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))
+                post = self._program(vertex, "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))
                 set_uniform(post, "u_samples", self.samples)
                 targets.msaa_texture.use(location=_OWN_UNITS["t_hdr_ms"])
             else:
-                post = self._program("fullscreen.vert", "post_output.frag")
+                post = self._program(vertex, "post_output.frag")
                 hdr.use(location=_OWN_UNITS["t_hdr"])
             set_uniform(post, "u_encode", _ENCODE_MODE[mode])
-            self._fullscreen(post)
+            if over_cells:
+                out.clear(*encoded_background(params, mode), 0.0)
+                targets.cells.draw(post)
+            else:
+                self._fullscreen(post)
         return out, ("f1" if encoding == "srgb" else "f4")
 
     def _shade_visibility_buffer(self, targets, defines, cull):
