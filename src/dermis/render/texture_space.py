@@ -92,15 +92,15 @@ class TextureSpace:
         self.cells.find(coverage, channel=3, margin=margin)
 
     def dilate_pass(self, renderer, dilate_program, units) -> None:
-        """PASS TS-2: fill the texels around each island from its nearest covered texel; then
-        find the cells holding light, which TS-3 is drawn over."""
+        """PASS TS-2: fill the texels around each island from its nearest covered texel; then find
+        the cells holding light this frame, which TS-3 is drawn over."""
         self.ctx.viewport = (0, 0, self.size, self.size)
         self.light.use(location=units["t_ts_light"])
         self.fbo_dilated.use()
         self.aux.use(location=units["t_ts_mask"])
         self.dilation.use(location=units["t_ts_dilation"])
         renderer._fullscreen(dilate_program)
-        self.find_cells(renderer, self.dilated_light)
+        self.find_cells(renderer, self.light)
 
     def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
         """PASS TS-3: the spatially varying separable blur of the dilated light, u then v."""
@@ -114,6 +114,8 @@ class TextureSpace:
             fbo.clear(0.0, 0.0, 0.0, 0.0)
             source.use(location=units["t_ts_light"])
             set_uniform(blur_program, "u_direction", direction)
+            # the lit cells only: dilated texels past them stay empty, which the final pass's
+            # lookup (divided by coverage) and the blur's taps (weighted by it) both ignore
             self.cells.draw(blur_program)
 
     def read(self, which: str) -> np.ndarray:
