@@ -178,3 +178,14 @@ def test_background_is_the_parameter_in_every_encoding(lps_scene, ctx):
     np.testing.assert_allclose(linear[0, 0], [*background, 0.0], atol=1e-6)
     np.testing.assert_allclose(srgb[0, 0, :3], np.rint(linear_to_srgb(background) * 255), atol=1)
     assert srgb[0, 0, 3] == 0 and np.all(normals[0, 0] == 0)
+
+
+def test_a_mesh_too_big_for_the_visibility_tables_is_drawn_forward(lps_scene, ctx, monkeypatch):
+    import dermis.render.renderer as renderer_module
+
+    monkeypatch.setattr(renderer_module, "TABLE_ROW", 1)  # 17,684 rows: past llvmpipe's largest texture
+    renderer = Renderer(lps_scene, size=(64, 48), ctx=ctx)
+    assert renderer._vertex_table is None and not renderer.visibility_buffer
+    image = renderer.render()
+    renderer.release()
+    assert image[..., 3].max() == 255

@@ -178,7 +178,12 @@ class Renderer:
         m = self.scene.mesh
         interleaved = np.hstack([m.positions, m.normals, m.tangents, m.uvs]).astype(np.float32)
         self._vbo = self.ctx.buffer(interleaved.tobytes())
+        self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
         # the same vertices and triangles as lookup tables, for shading a visibility buffer
+        self._vertex_table = self._triangle_table = None
+        if not self._tables_fit():
+            self.visibility_buffer = False  # forward shading draws any mesh
+            return
         vertices = np.zeros((m.vertex_count, 3, 4), np.float32)
         vertices[:, 0, :3], vertices[:, 0, 3] = m.positions, m.uvs[:, 0]
         vertices[:, 1, :3], vertices[:, 1, 3] = m.normals, m.uvs[:, 1]
@@ -187,7 +192,13 @@ class Renderer:
         triangles[:, 0, :3] = m.indices  # exact as floats below 2^24
         self._vertex_table = self._table_texture(vertices)
         self._triangle_table = self._table_texture(triangles)
-        self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
+
+    def _tables_fit(self) -> bool:
+        """Whether the visibility buffer can address this mesh: triangle ids stored as floats are
+        exact below 2^24, and each lookup table must fit the driver's largest texture."""
+        m = self.scene.mesh
+        rows = -(-max(m.vertex_count, m.triangle_count) // TABLE_ROW)
+        return m.triangle_count < 2 ** 24 and rows <= self.ctx.info["GL_MAX_TEXTURE_SIZE"]
 
     def _table_texture(self, items: np.ndarray):
         """(N, k, 4) float32 items as an RGBA32F texture, TABLE_ROW items (k texels each) a row."""
@@ -477,7 +488,8 @@ class Renderer:
         # Back faces culled unless the material is double-sided (glTF's rule).
         post_blur = params.enabled("post-blur") and not spec.data
         cull = ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE
-        if self.visibility_buffer:
+        visibility = self.visibility_buffer and self._vertex_table is not None  # no tables: too big a mesh
+        if visibility:
             hdr = self._shade_visibility_buffer(targets, defines, cull)
         else:
             hdr = self._shade_forward(targets, defines, cull, post_blur)
@@ -486,7 +498,7 @@ class Renderer:
         ctx.disable(ctx.DEPTH_TEST)
         if post_blur:
             with self._pass("post-blur"):
-                if not self.visibility_buffer:
+                if not visibility:
                     ctx.copy_framebuffer(targets.resolved_aux, targets.msaa_views[1])
                 blur = self._program("fullscreen.vert", "post_blur.frag")
                 targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
@@ -504,7 +516,7 @@ class Renderer:
             out.use()
             # shaded from the visibility buffer, only the covered cells hold anything: the rest is
             # the background, which a clear writes exactly as the shader would (alpha 0)
-            over_cells = self.visibility_buffer and not post_blur
+            over_cells = visibility and not post_blur
             vertex = "cells.vert" if over_cells else "fullscreen.vert"
             if hdr is None:
                 post = self._program(vertex, "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))
@@ -588,8 +600,8 @@ class Renderer:
         self._packs.release()
         self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
-                 self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance, self._vertex_table,
-                 self._triangle_table]
+                 self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
+        owned += [t for t in (self._vertex_table, self._triangle_table) if t is not None]
         owned += [self._shadow_fbo, self._shadow_atlas]
         for obj in owned:
             obj.release()
