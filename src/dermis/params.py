@@ -81,7 +81,8 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("ao_strength", 1.0, 0.0, 1.0, "", "how much the ambient-occlusion map darkens indirect light, §3.3"),
     Parameter("shadow_strength", 1.0, 0.0, 1.0, "", "how dark the shadow-mapped areas get, §3.3"),
     Parameter("shadow_bias", 1.5, 0.0, 20.0, "texel", "normal-offset bias in shadow-map texels (against acne)"),
-    Parameter("shadow_softness", 1.5, 0.0, 6.0, "texel", "PCF filter radius in shadow-map texels"),
+    Parameter("shadow_softness", 1.5, 0.0, 6.0, "texel",
+              "PCF filter radius in shadow-map texels (texture space lights with one tap: its blur softens)"),
     # §4 specular
     Parameter("specular_intensity", 0.2, 0.0, 4.0, "", "Blinn-Phong specular scale, times the oiliness map, §4"),
     Parameter("specular_power", 36.0, 1.0, 512.0, "", "Blinn-Phong exponent (shininess), §3.2/§4"),
