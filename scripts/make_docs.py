@@ -7,7 +7,6 @@ Every table row comes from dermis.params; every picture is rendered by dermis it
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np

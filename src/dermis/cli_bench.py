@@ -32,7 +32,7 @@ def bench(
 ):
     """Warm up, then time frames, passes and Python per frame; median, min and max."""
     from .bench import bench as run_bench
-    from .cli import _scene_from_flags, err, fail, out, parse_size
+    from .cli import _scene_from_flags, fail, out, parse_size
     from .errors import DermisError
     from .params import ParamError
 

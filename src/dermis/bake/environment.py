@@ -116,7 +116,7 @@ def procedural_radiance(d: np.ndarray) -> np.ndarray:
 
     Heads face +Z; the environment is brighter above and in front, so the face reads well.
     """
-    x, y, z = d[..., 0], d[..., 1], d[..., 2]
+    y = d[..., 1]
     sky = np.array([0.55, 0.62, 0.75]) * (0.5 + 0.5 * np.clip(y, 0, 1))[..., None]
     ground = np.array([0.16, 0.13, 0.11]) * np.clip(-y, 0, 1)[..., None] ** 0.5
     horizon = np.array([0.35, 0.33, 0.31]) * np.exp(-8.0 * y * y)[..., None]

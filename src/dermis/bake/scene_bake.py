@@ -23,8 +23,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import DermisError
-from ..images import read_image, to_unit_float, write_png
+from ..images import to_unit_float, write_png
 from ..scene.maps import MAP_KINDS, MapImage
 
 
