@@ -183,7 +183,8 @@ def test_background_is_the_parameter_in_every_encoding(lps_scene, ctx):
 def test_a_mesh_too_big_for_the_visibility_tables_is_drawn_forward(lps_scene, ctx, monkeypatch):
     import dermis.render.renderer as renderer_module
 
-    monkeypatch.setattr(renderer_module, "TABLE_ROW", 1)  # 17,684 rows: past llvmpipe's largest texture
+    # a sixteenth of an item a row: the tables would need 280,000 rows, past any driver's largest texture
+    monkeypatch.setattr(renderer_module, "TABLE_ROW", 1 / 16)
     renderer = Renderer(lps_scene, size=(64, 48), ctx=ctx)
     assert renderer._vertex_table is None and not renderer.visibility_buffer
     image = renderer.render()
