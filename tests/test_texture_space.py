@@ -202,3 +202,17 @@ def test_light_pass_skips_skin_turned_away_without_changing_the_picture(ctx):
     assert (lit["front"] & ~lit["back"]).any() and (lit["back"] & ~lit["front"]).any()
     diff = np.abs(finals["front"] - finals["all"])[..., :3].max(axis=2)
     assert (diff > 3).mean() < 0.002, (diff > 3).mean()
+
+
+def test_a_raster_floor_frame_leaves_nothing_behind(ctx):
+    # the floor swaps shading passes only: what later frames reuse (the dilation map, the map
+    # packs) is made by its own shaders even when the first frame is a floor frame
+    scene = load_scene()
+    with Renderer(scene, size=(64, 48), ctx=ctx) as renderer:
+        clean = renderer.render(layer="texture-space-blurred", pipeline="texture-space", ts_size=128)
+    with Renderer(scene, size=(64, 48), ctx=ctx) as renderer:
+        renderer.floor = True
+        renderer.render(pipeline="texture-space", ts_size=128)
+        renderer.floor = False
+        after = renderer.render(layer="texture-space-blurred", pipeline="texture-space", ts_size=128)
+    np.testing.assert_array_equal(after, clean)

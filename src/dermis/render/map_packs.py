@@ -12,6 +12,8 @@ they change. Channels: see PACKS and shaders/map_packs.frag.
 
 from __future__ import annotations
 
+import numpy as np
+
 # pack sampler -> (its define in map_packs.frag, the map kind in each of r, g, b, a; None: unused)
 PACKS = {
     "t_surface_pack": ("PACK_SURFACE", ("specular", "roughness", "ao", "perspiration")),
@@ -97,8 +99,6 @@ class MapPacks:
 
     def read(self, name: str):
         """A pack as (H, W, 4) uint8, row 0 = v 0 (tests and debugging)."""
-        import numpy as np
-
         texture = self.textures[name]
         w, h = texture.size
         return np.frombuffer(texture.read(), np.uint8).reshape(h, w, 4)

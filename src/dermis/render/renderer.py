@@ -42,6 +42,10 @@ _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
     ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
      "t_shadow_atlas", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
+# The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
+# other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
+# later frames reuse (map packs, the dilation map), which the floor must not spoil.
+FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post_blur.frag", "post_output.frag"})
 
 
 def check_size(size) -> tuple[int, int]:
@@ -211,7 +215,7 @@ class Renderer:
         return texture
 
     def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset(), geometry: str | None = None):
-        if self.floor and fragment not in ("shadow.frag", "map_packs.frag", "visibility.frag", "cells.frag"):
+        if self.floor and fragment in FLOOR_REPLACES:
             fragment = "floor.frag"  # same passes, same targets, the least shading there can be
         key = (vertex, fragment, defines, geometry)
         if key not in self._programs:
@@ -534,6 +538,9 @@ class Renderer:
         return out, ("f1" if encoding == "srgb" else "f4")
 
     def _shade_visibility_buffer(self, targets, defines, cull):
+        """PASS 3a: triangle ids per sample; 3b: the screen cells they cover; 3c: the skin shader once
+        per pixel over those cells (shaders/visibility.glsl), resolved. Returns the HDR texture
+        (premultiplied colour, alpha = coverage)."""
         ctx = self.ctx
         with self._pass("visibility"):
             targets.visibility.use()
@@ -561,6 +568,9 @@ class Renderer:
         return targets.resolved_texture
 
     def _shade_forward(self, targets, defines, cull, post_blur):
+        """PASS 3: the skin shader on every fragment drawn, into the multisampled target; 4: resolve
+        where the post-blur needs it. Returns the HDR texture, or None where the output pass is to
+        average the samples itself."""
         ctx = self.ctx
         skin = self._program("surface.vert", "skin.frag", defines)
         with self._pass("shade"):

@@ -78,8 +78,8 @@ class TextureSpace:
         renderer._mesh_vao(skin_program).render()
 
     def _find_dilation_sources(self, renderer) -> None:
-        """The dilation map from the layout's coverage in ``self.light`` (ts_dilate.frag, DILATE_FIND)."""
-        find = renderer._program("fullscreen.vert", "ts_dilate.frag", frozenset({"DILATE_FIND"}))
+        """The dilation map from the layout's coverage in ``self.light`` (ts_dilate_find.frag)."""
+        find = renderer._program("fullscreen.vert", "ts_dilate_find.frag")
         self.light.use(location=renderer.own_unit("t_ts_light"))
         self.fbo_dilation.use()
         set_uniform(find, "u_radius", DILATE_TEXELS)

@@ -3,38 +3,11 @@
 // continued, not copied: reflected through that texel (2 L(q) - L(2q - p)), which extends a
 // gradient exactly, so the blur is not biased toward the edge value on either side of a seam.
 //
-// Which texel feeds which depends only on the UV layout, so the search runs once (DILATE_FIND,
-// into t_ts_dilation) and each frame's dilation is a few fetches through that map.
-uniform sampler2D t_ts_light;   // rgb light, a = coverage
-uniform int u_radius;           // texels searched
-
-#ifdef DILATE_FIND
-// xy: the nearest covered texel q, zw: its mirror 2q - p when that is covered too (else -1);
-// -1 everywhere for texels with no island within u_radius, and for covered texels themselves
-layout(location = 0) out vec4 out_source;
-
-void main() {
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    out_source = vec4(-1.0);
-    if (texelFetch(t_ts_light, p, 0).a > 0.0) return;
-    ivec2 size = textureSize(t_ts_light, 0);
-    float best = 1e9;
-    for (int y = -u_radius; y <= u_radius; ++y) {
-        for (int x = -u_radius; x <= u_radius; ++x) {
-            ivec2 q = clamp(p + ivec2(x, y), ivec2(0), size - 1);
-            float d = float(x * x + y * y);
-            if (texelFetch(t_ts_light, q, 0).a > 0.0 && d < best) {
-                best = d;
-                ivec2 mirror = clamp(2 * q - p, ivec2(0), size - 1);
-                bool inner = texelFetch(t_ts_light, mirror, 0).a > 0.0;
-                out_source = vec4(vec2(q), inner ? vec2(mirror) : vec2(-1.0));
-            }
-        }
-    }
-}
-#else
+// Which texel feeds which depends only on the UV layout, so the search runs once
+// (ts_dilate_find.frag, into t_ts_dilation) and each frame's dilation is a few fetches through it.
+uniform sampler2D t_ts_light;      // rgb light, a = coverage
 uniform sampler2D t_ts_mask;       // r = blur mask, g/b = mm per texel along u/v, a = coverage
-uniform sampler2D t_ts_dilation;   // the DILATE_FIND map
+uniform sampler2D t_ts_dilation;   // the map of ts_dilate_find.frag
 
 layout(location = 0) out vec4 out_light;
 layout(location = 1) out vec4 out_mask;
@@ -60,4 +33,3 @@ void main() {
     out_light = vec4(continue_light(edge.rgb, inner.rgb, source.z >= 0.0 && inner.a > 0.0), edge.a);
     out_mask = vec4(texelFetch(t_ts_mask, q, 0).rgb, edge.a);
 }
-#endif
