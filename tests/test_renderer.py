@@ -116,7 +116,8 @@ def test_output_pass_resolves_the_samples_as_the_driver_does(lps_scene, ctx):
     renderer.visibility_buffer = False
     ours = renderer.render(encoding="linear")
     targets = renderer._targets
-    renderer.ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
+    assert targets.visibility is None  # drawing forward makes only the forward path's targets
+    renderer.ctx.copy_framebuffer(targets.resolved, targets.forward.msaa_views[0])
     w, h = renderer.size
     hdr = np.frombuffer(targets.resolved_texture.read(), np.float16).reshape(h, w, 4).astype(np.float32)[::-1]
     params = renderer.scene.params
@@ -149,7 +150,7 @@ def test_visibility_cells_mark_exactly_the_covered_cells(lps_scene, ctx):
 
     renderer = Renderer(lps_scene, size=(200, 120), ctx=ctx)  # not a multiple of the cell size
     renderer.render()
-    t = renderer._targets
+    t = renderer._targets.visibility
     w, h = renderer.size
     coverage = np.frombuffer(t.coverage_texture.read(), np.float32).reshape(h, w) > 0
     cells = t.cells.read()
@@ -159,11 +160,6 @@ def test_visibility_cells_mark_exactly_the_covered_cells(lps_scene, ctx):
     expected = padded.reshape(rows, CELL, cols, CELL).any(axis=(1, 3))
     assert coverage.any() and (~coverage).any()
     np.testing.assert_array_equal(cells, expected)
-    # with a margin, a cell also counts when coverage lies within that many texels of it
-    t.cells.find(t.coverage_texture, margin=4)
-    grown = np.pad(padded, 4).copy()
-    windows = np.lib.stride_tricks.sliding_window_view(grown, (CELL + 8, CELL + 8))[::CELL, ::CELL]
-    np.testing.assert_array_equal(t.cells.read(), windows.any(axis=(2, 3))[:rows, :cols])
     renderer.release()
 
 

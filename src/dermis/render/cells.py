@@ -35,16 +35,14 @@ class CoverageCells:
         self.buffer = ctx.buffer(vertices.tobytes())
         self._vaos: dict = {}
 
-    def find(self, coverage, channel: int = 0, margin: int = 0) -> None:
-        """Mark the cells where ``coverage`` (a texture of this size) is > 0 in ``channel``, or
-        within ``margin`` texels of such a cell."""
+    def find(self, coverage, channel: int = 0) -> None:
+        """Mark the cells where ``coverage`` (a texture of this size) is > 0 in ``channel``."""
         r, ctx = self.renderer, self.ctx
         program = r._program("fullscreen.vert", "cells.frag")
         self.fbo.use()
         ctx.viewport = (0, 0, *self.grid)
         coverage.use(location=r.own_unit("t_coverage"))
         set_uniform(program, "u_cell", CELL)
-        set_uniform(program, "u_margin", int(margin))
         set_uniform(program, "u_channel", int(channel))
         r._fullscreen(program)
 

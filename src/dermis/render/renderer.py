@@ -56,24 +56,63 @@ def check_size(size) -> tuple[int, int]:
 
 
 @dataclass
-class _Targets:
-    size: tuple[int, int]
+class _ForwardTargets:
+    """Drawing forward: the multisampled targets the skin shader writes every fragment into."""
     msaa: object           # colour + aux (the post-blur mask), multisampled
     msaa_colour: object    # the same colour and depth without aux: less to write per sample
     msaa_views: tuple      # one framebuffer per msaa colour attachment, for resolving each
     msaa_texture: object   # the multisampled colour, which the output pass can resolve itself
+
+    def release(self) -> None:
+        _release_framebuffers(views=(*self.msaa_views, self.msaa_colour), owners=(self.msaa,))
+
+
+@dataclass
+class _VisibilityTargets:
+    """Shading a visibility buffer: triangle ids per sample, and the cells they cover."""
+    visibility: object     # triangle ids per sample, and depth
+    visibility_texture: object
+    shaded: object         # the shading writes resolved colour and aux here (the shared textures)
+    coverage: object       # the ids resolved (> 0: covered), and its framebuffer
+    coverage_texture: object
+    cells: CoverageCells   # the screen cells the mesh covers
+
+    def release(self) -> None:
+        self.cells.release()
+        _release_framebuffers(views=(self.shaded,), owners=(self.visibility, self.coverage))
+
+
+@dataclass
+class _Targets:
+    """The frame's targets at one size; each shading path's own are made when first used."""
+    size: tuple[int, int]
     resolved: object
     resolved_texture: object
     resolved_aux: object
     resolved_aux_texture: object
     post: tuple            # (framebuffer, texture) x 2: the post-blur ping-pong
     output: dict
-    visibility: object     # triangle ids per sample, and depth (the visibility buffer)
-    visibility_texture: object
-    shaded: object         # the visibility buffer's shading writes resolved colour and aux here
-    coverage: object       # the ids resolved (> 0: covered), and its framebuffer
-    coverage_texture: object
-    cells: CoverageCells   # the screen cells the mesh covers
+    forward: _ForwardTargets | None = None
+    visibility: _VisibilityTargets | None = None
+
+    def release(self) -> None:
+        for group in (self.forward, self.visibility):
+            if group is not None:
+                group.release()
+        _release_framebuffers(views=(), owners=(self.resolved, self.resolved_aux, *(f for f, _ in self.post),
+                                                *self.output.values()))
+
+
+def _release_framebuffers(views, owners) -> None:
+    """Release ``views`` (framebuffers over attachments others own) first, then ``owners`` with
+    their attachments."""
+    for view in views:
+        view.release()
+    for fbo in owners:
+        for attachment in (*fbo.color_attachments, fbo.depth_attachment):
+            if attachment is not None:
+                attachment.release()
+        fbo.release()
 
 
 def encoded_background(params: Params, mode: str) -> tuple[float, float, float]:
@@ -263,12 +302,6 @@ class Renderer:
         if self._targets is not None:
             self._release_targets()
         ctx, size = self.ctx, self.size
-        colour = ctx.texture(size, 4, samples=self.samples, dtype="f2")
-        aux = ctx.renderbuffer(size, 4, samples=self.samples, dtype="f1")
-        msaa = ctx.framebuffer(color_attachments=[colour, aux],
-                               depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples))
-        msaa_colour = ctx.framebuffer(color_attachments=[colour], depth_attachment=msaa.depth_attachment)
-        views = (ctx.framebuffer(color_attachments=[colour]), ctx.framebuffer(color_attachments=[aux]))
         resolved_texture = ctx.texture(size, 4, dtype="f2")
         resolved_aux_texture = ctx.texture(size, 4, dtype="f1")
         post = []
@@ -280,31 +313,38 @@ class Renderer:
             "f1": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f1")]),
             "f4": ctx.framebuffer(color_attachments=[ctx.texture(size, 4, dtype="f4")]),
         }
-        ids = ctx.texture(size, 1, samples=self.samples, dtype="f4")
-        ids.filter = (ctx.NEAREST, ctx.NEAREST)
-        visibility = ctx.framebuffer(color_attachments=[ids],
-                                     depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples))
-        shaded = ctx.framebuffer(color_attachments=[resolved_texture, resolved_aux_texture])
-        coverage_texture = ctx.texture(size, 1, dtype="f4")
-        coverage_texture.filter = (ctx.NEAREST, ctx.NEAREST)
-        self._targets = _Targets(size, msaa, msaa_colour, views, colour, ctx.framebuffer(color_attachments=[resolved_texture]),
-                                 resolved_texture, ctx.framebuffer(color_attachments=[resolved_aux_texture]),
-                                 resolved_aux_texture, tuple(post), output, visibility, ids, shaded,
-                                 ctx.framebuffer(color_attachments=[coverage_texture]), coverage_texture,
-                                 CoverageCells(self, size))
+        self._targets = _Targets(size, ctx.framebuffer(color_attachments=[resolved_texture]), resolved_texture,
+                                 ctx.framebuffer(color_attachments=[resolved_aux_texture]), resolved_aux_texture,
+                                 tuple(post), output)
         return self._targets
 
+    def _forward_targets(self, targets: _Targets) -> _ForwardTargets:
+        if targets.forward is None:
+            ctx, size = self.ctx, targets.size
+            colour = ctx.texture(size, 4, samples=self.samples, dtype="f2")
+            aux = ctx.renderbuffer(size, 4, samples=self.samples, dtype="f1")
+            msaa = ctx.framebuffer(color_attachments=[colour, aux],
+                                   depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples))
+            targets.forward = _ForwardTargets(
+                msaa, ctx.framebuffer(color_attachments=[colour], depth_attachment=msaa.depth_attachment),
+                (ctx.framebuffer(color_attachments=[colour]), ctx.framebuffer(color_attachments=[aux])), colour)
+        return targets.forward
+
+    def _visibility_targets(self, targets: _Targets) -> _VisibilityTargets:
+        if targets.visibility is None:
+            ctx, size = self.ctx, targets.size
+            ids = ctx.texture(size, 1, samples=self.samples, dtype="f4")
+            ids.filter = (ctx.NEAREST, ctx.NEAREST)
+            coverage = ctx.texture(size, 1, dtype="f4")
+            coverage.filter = (ctx.NEAREST, ctx.NEAREST)
+            targets.visibility = _VisibilityTargets(
+                ctx.framebuffer(color_attachments=[ids], depth_attachment=ctx.depth_renderbuffer(size, samples=self.samples)),
+                ids, ctx.framebuffer(color_attachments=[targets.resolved_texture, targets.resolved_aux_texture]),
+                ctx.framebuffer(color_attachments=[coverage]), coverage, CoverageCells(self, size))
+        return targets.visibility
+
     def _release_targets(self) -> None:
-        t = self._targets
-        for view in (*t.msaa_views, t.msaa_colour, t.shaded):
-            view.release()  # its attachments belong to other framebuffers
-        t.cells.release()
-        for fbo in (t.msaa, t.resolved, t.resolved_aux, *(f for f, _ in t.post), *t.output.values(), t.visibility,
-                    t.coverage):
-            for attachment in (*fbo.color_attachments, fbo.depth_attachment):
-                if attachment is not None:
-                    attachment.release()
-            fbo.release()
+        self._targets.release()
         self._targets = None
 
     # --- frame ---------------------------------------------------------------------------------
@@ -503,7 +543,7 @@ class Renderer:
         if post_blur:
             with self._pass("post-blur"):
                 if not visibility:
-                    ctx.copy_framebuffer(targets.resolved_aux, targets.msaa_views[1])
+                    ctx.copy_framebuffer(targets.resolved_aux, targets.forward.msaa_views[1])
                 blur = self._program("fullscreen.vert", "post_blur.frag")
                 targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
                 for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
@@ -525,14 +565,14 @@ class Renderer:
             if hdr is None:
                 post = self._program(vertex, "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))
                 set_uniform(post, "u_samples", self.samples)
-                targets.msaa_texture.use(location=_OWN_UNITS["t_hdr_ms"])
+                targets.forward.msaa_texture.use(location=_OWN_UNITS["t_hdr_ms"])
             else:
                 post = self._program(vertex, "post_output.frag")
                 hdr.use(location=_OWN_UNITS["t_hdr"])
             set_uniform(post, "u_encode", _ENCODE_MODE[mode])
             if over_cells:
                 out.clear(*encoded_background(params, mode), 0.0)
-                targets.cells.draw(post)
+                targets.visibility.cells.draw(post)
             else:
                 self._fullscreen(post)
         return out, ("f1" if encoding == "srgb" else "f4")
@@ -542,10 +582,11 @@ class Renderer:
         per pixel over those cells (shaders/visibility.glsl), resolved. Returns the HDR texture
         (premultiplied colour, alpha = coverage)."""
         ctx = self.ctx
+        v = self._visibility_targets(targets)
         with self._pass("visibility"):
-            targets.visibility.use()
+            v.visibility.use()
             ctx.viewport = (0, 0, *self.size)
-            targets.visibility.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            v.visibility.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             ctx.enable_only(cull)
             self._mesh_vao(self._program("surface.vert", "visibility.frag")).render()
         multisampled = self.samples > 0
@@ -554,17 +595,17 @@ class Renderer:
         with self._pass("cells"):
             ctx.enable_only(ctx.NOTHING)
             if multisampled:  # resolved, an id is > 0 where any sample shows a triangle
-                ctx.copy_framebuffer(targets.coverage, targets.visibility)
-            targets.cells.find(targets.coverage_texture if multisampled else targets.visibility_texture)
+                ctx.copy_framebuffer(v.coverage, v.visibility)
+            v.cells.find(v.coverage_texture if multisampled else v.visibility_texture)
         with self._pass("shade"):
-            targets.shaded.use()
+            v.shaded.use()
             ctx.viewport = (0, 0, *self.size)
-            targets.shaded.clear(0.0, 0.0, 0.0, 0.0)
-            targets.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
+            v.shaded.clear(0.0, 0.0, 0.0, 0.0)
+            v.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
             self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
             self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
             set_uniform(skin, "u_samples", max(self.samples, 1))
-            targets.cells.draw(skin)
+            v.cells.draw(skin)
         return targets.resolved_texture
 
     def _shade_forward(self, targets, defines, cull, post_blur):
@@ -572,9 +613,10 @@ class Renderer:
         where the post-blur needs it. Returns the HDR texture, or None where the output pass is to
         average the samples itself."""
         ctx = self.ctx
+        f = self._forward_targets(targets)
         skin = self._program("surface.vert", "skin.frag", defines)
         with self._pass("shade"):
-            target = targets.msaa if post_blur else targets.msaa_colour
+            target = f.msaa if post_blur else f.msaa_colour
             target.use()
             ctx.viewport = (0, 0, *self.size)
             target.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
@@ -586,10 +628,10 @@ class Renderer:
         # --- PASS 4 (post-blur only; else the output pass averages the samples itself): resolve
         hdr = None
         if not self.samples:
-            hdr = targets.msaa_texture  # one sample: nothing to resolve
+            hdr = f.msaa_texture  # one sample: nothing to resolve
         elif post_blur:
             with self._pass("resolve"):
-                ctx.copy_framebuffer(targets.resolved, targets.msaa_views[0])
+                ctx.copy_framebuffer(targets.resolved, f.msaa_views[0])
             hdr = targets.resolved_texture
         return hdr
 
@@ -598,7 +640,8 @@ class Renderer:
         shader edit; parameter, light and view changes are noticed without this."""
         self._packs.release()
         self._shadows_key = None
-        for cells in (getattr(self._targets, "cells", None), getattr(self._texture_space, "cells", None)):
+        for cells in (getattr(getattr(self._targets, "visibility", None), "cells", None),
+                      getattr(self._texture_space, "cells", None)):
             if cells is not None:
                 cells.forget_programs()  # their vertex arrays belong to programs about to be dropped
 

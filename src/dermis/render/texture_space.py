@@ -85,11 +85,11 @@ class TextureSpace:
         set_uniform(find, "u_radius", DILATE_TEXELS)
         renderer._fullscreen(find)
 
-    def find_cells(self, renderer, coverage, margin: int = 0) -> None:
-        """The cells the next passes draw over: where ``coverage`` (alpha) is, plus ``margin``."""
+    def find_cells(self, renderer, coverage) -> None:
+        """The cells the next passes draw over: where ``coverage`` (alpha) is."""
         if self.cells is None:
             self.cells = CoverageCells(renderer, (self.size, self.size))
-        self.cells.find(coverage, channel=3, margin=margin)
+        self.cells.find(coverage, channel=3)
 
     def dilate_pass(self, renderer, dilate_program, units) -> None:
         """PASS TS-2: fill the texels around each island from its nearest covered texel; then find
