@@ -215,5 +215,5 @@ def test_double_sided_comes_from_the_gltf_material_and_the_scene_file(tmp_path):
     (tmp_path / "scene.toml").write_text("mesh = 'quad.obj'\ndouble_sided = true\n")
     assert load_scene(tmp_path / "scene.toml").mesh.double_sided
     (tmp_path / "bad.toml").write_text("mesh = 'quad.obj'\ndouble_sided = 'yes'\n")
-    with pytest.raises(DermisError, match="double_sided must be true or false"):
+    with pytest.raises(DermisError, match="double_sided: expected true or false"):
         load_scene(tmp_path / "bad.toml")

@@ -15,6 +15,7 @@ from typing import Annotated, Optional
 import numpy as np
 import typer
 
+from .cli_common import err, guarded
 from .errors import DermisError
 
 bake_app = typer.Typer(no_args_is_help=True, help="Make the maps the skin shader needs (AO, masks, blurred normals, ...).")
@@ -26,23 +27,6 @@ RaysOpt = Annotated[int, typer.Option("--rays", help="rays per texel")]
 SeedOpt = Annotated[int, typer.Option("--seed", help="random seed; the same seed gives the same map")]
 UvOpt = Annotated[Optional[str], typer.Option("--uv-origin", help="top-left (glTF) or bottom-left (OBJ/OpenGL)")]
 UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre")]
-
-
-def _guard(fn):
-    """Turn a user's mistake into one line and exit 2 (shared with the main CLI)."""
-    import functools
-
-    from .cli import fail
-    from .params import ParamError
-
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except (DermisError, ParamError) as exc:
-            raise fail(str(exc)) from None
-
-    return wrapper
 
 
 def _check_range(name: str, value, lo, hi) -> None:
@@ -83,8 +67,6 @@ def _read_rgb(path: Path) -> np.ndarray:
 
 
 def _done(what: str, path, start: float) -> None:
-    from .cli import err
-
     err.print(f"wrote {what} {path} ({time.perf_counter() - start:.1f} s)", soft_wrap=True)
 
 
@@ -92,8 +74,6 @@ def _done(what: str, path, start: float) -> None:
 def _progress(label: str):
     """A rich progress bar driven by a fraction-done callback (bakes longer than a second)."""
     from rich.progress import BarColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
-
-    from .cli import err
 
     with Progress("[progress.description]{task.description}", BarColumn(), "{task.percentage:>3.0f}%",
                   TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=True) as bar:
@@ -109,7 +89,7 @@ def _load_mesh(path: Path, uv_origin):
 
 
 @bake_app.command("normal-from-height")
-@_guard
+@guarded
 def normal_from_height_cmd(
     height: Annotated[Path, typer.Argument(help="grey height map, 8 or 16 bit")],
     out: OutOpt,
@@ -128,7 +108,7 @@ def normal_from_height_cmd(
 
 
 @bake_app.command("combine-normals")
-@_guard
+@guarded
 def combine_normals_cmd(
     detail: Annotated[Path, typer.Argument(help="detail normal map")],
     bump: Annotated[Path, typer.Argument(help="bump normal map (e.g. from normal-from-height)")],
@@ -145,7 +125,7 @@ def combine_normals_cmd(
 
 
 @bake_app.command("blur-normals")
-@_guard
+@guarded
 def blur_normals_cmd(
     normal: Annotated[Path, typer.Argument(help="normal map")],
     out: OutOpt,
@@ -163,7 +143,7 @@ def blur_normals_cmd(
 
 
 @bake_app.command("saturate-color")
-@_guard
+@guarded
 def saturate_color_cmd(
     color: Annotated[Path, typer.Argument(help="sRGB colour map")],
     out: OutOpt,
@@ -181,7 +161,7 @@ def saturate_color_cmd(
 
 
 @bake_app.command("perspiration")
-@_guard
+@guarded
 def perspiration_cmd(out: OutOpt, size: SizeOpt = 512, seed: SeedOpt = 0):
     """The perspiration noise map with beads (§4)."""
     from .bake.perspiration import perspiration_map
@@ -220,7 +200,7 @@ def mask_maps(mesh_path: Path, uv_origin, units_per_meter: float, size: int, ray
 
 
 @bake_app.command("ao")
-@_guard
+@guarded
 def ao_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
            rays: RaysOpt = 64, seed: SeedOpt = 0, uv_origin: UvOpt = None):
     """Ambient occlusion per texel in UV space (1 = unoccluded), by ray casting with Embree."""
@@ -233,7 +213,7 @@ def ao_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: Out
 
 
 @bake_app.command("thickness")
-@_guard
+@guarded
 def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
                   rays: RaysOpt = 16, seed: SeedOpt = 0, uv_origin: UvOpt = None, units_per_meter: UnitsOpt = None):
     """Thickness from inward rays: .exr in millimetres, or .png with 255 = 50 mm."""
@@ -258,7 +238,7 @@ def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], o
 
 
 @bake_app.command("masks")
-@_guard
+@guarded
 def masks_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs (+Y up, facing +Z)")], out_dir: OutDirOpt,
               size: SizeOpt = 1024, rays: RaysOpt = 16, seed: SeedOpt = 0, uv_origin: UvOpt = None,
               units_per_meter: UnitsOpt = None):
@@ -272,7 +252,7 @@ def masks_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs (+Y up, f
 
 
 @bake_app.command("environment")
-@_guard
+@guarded
 def environment_cmd(
     hdr: Annotated[Optional[Path], typer.Argument(help="equirectangular .hdr or .exr; none: the procedural studio")] = None,
     out_dir: OutDirOpt = Path("environment"),
@@ -287,7 +267,7 @@ def environment_cmd(
 
 
 @bake_app.command("scene")
-@_guard
+@guarded
 def scene_cmd(
     mesh: Annotated[Path, typer.Argument(help="mesh with UVs (.glb/.gltf/.obj), +Y up, facing +Z")],
     out_dir: OutDirOpt,
@@ -318,7 +298,6 @@ def scene_cmd(
         request = MapRequest.parse(text)
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space)
     start = time.perf_counter()
-    from .cli import err
     from rich.progress import BarColumn, Progress, TimeElapsedColumn
 
     with Progress("[progress.description]{task.description}", BarColumn(), "{task.percentage:>3.0f}%",

@@ -8,7 +8,11 @@ from typing import Annotated, Optional
 
 import typer
 
+from .cli_common import check_samples, guarded, out, parse_size, scene_from_flags
+from .errors import DermisError
 
+
+@guarded
 def bench(
     source: Annotated[Optional[Path], typer.Argument(help="mesh or scene; none: the default head")] = None,
     sizes: Annotated[Optional[list[str]], typer.Option("--size", help="WIDTHxHEIGHT, repeatable")] = None,
@@ -32,30 +36,22 @@ def bench(
 ):
     """Warm up, then time frames, passes and Python per frame; median, min and max."""
     from .bench import bench as run_bench
-    from .cli import _scene_from_flags, fail, out, parse_size
-    from .errors import DermisError
-    from .params import ParamError
+    from .render.renderer import Renderer, check_pipeline, check_ts_size
 
-    try:
-        from .render.renderer import Renderer, check_pipeline, check_ts_size
-
-        check_pipeline(pipeline)
-        if ts_size is not None:
-            check_ts_size(ts_size)
-        if not 0 <= samples <= 16:
-            raise DermisError(f"--samples {samples} is out of range [0, 16]")
-        if not 1 <= frames <= 10000:
-            raise DermisError(f"--frames {frames} is out of range [1, 10000]")
-        dims = [parse_size(s) for s in (sizes or ["1280x720"])]
-        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, None, sets, enable, disable, preset)
-        results = []
-        with Renderer(scene, size=dims[0], samples=samples) as renderer:
-            renderer.visibility_buffer = not forward
-            for size in dims:
-                renderer.size = size
-                results.append(run_bench(renderer, frames, pipeline, ts_size, floor, moving))
-    except (DermisError, ParamError) as exc:
-        raise fail(str(exc)) from None
+    check_pipeline(pipeline)
+    if ts_size is not None:
+        check_ts_size(ts_size)
+    check_samples(samples)
+    if not 1 <= frames <= 10000:
+        raise DermisError(f"--frames {frames} is out of range [1, 10000]")
+    dims = [parse_size(s) for s in (sizes or ["1280x720"])]
+    scene = scene_from_flags(source, maps, uv_origin, units_per_meter, None, sets, enable, disable, preset)
+    results = []
+    with Renderer(scene, size=dims[0], samples=samples) as renderer:
+        renderer.visibility_buffer = not forward
+        for size in dims:
+            renderer.size = size
+            results.append(run_bench(renderer, frames, pipeline, ts_size, floor, moving))
     if as_json:
         out.print(json.dumps(results[0] if len(results) == 1 else results, indent=2), markup=False, soft_wrap=True)
         return

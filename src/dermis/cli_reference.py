@@ -15,17 +15,11 @@ from typing import Annotated, Optional
 
 import typer
 
+from .cli_common import err, fail, notice, out, parse_size
 from .errors import DermisError
-from .params import ParamError
 
 SceneName = Annotated[str, typer.Argument(metavar="SCENE", 
     help="a canonical scene (sphere|slab|head|lee-perry-smith - front|side|back, e.g. head-back) or a mesh/scene file")]
-
-
-def _cli():
-    from . import cli  # imported late: cli.py registers these commands at its end
-
-    return cli
 
 
 def _load(name: str, preset: str | None = None, view: str | None = None):
@@ -70,7 +64,6 @@ def reference(
     seed: Annotated[int, typer.Option("--seed", help="random seed; the same seed gives the same image")] = 0,
 ):
     """Path-trace SCENE with real subsurface scattering (Mitsuba 3) into a reference EXR."""
-    cli = _cli()
     try:
         from .reference.compare import Reference, write_reference
         from .reference.mitsuba_scene import check_environment, render_reference, require_mitsuba
@@ -87,21 +80,21 @@ def reference(
             raise DermisError(f"--roughness {roughness} is out of range (0, 1]")
         require_mitsuba()
         scene, canonical = _load(scene_name, preset, view)
-        dims = cli.parse_size(size) if size else (canonical.size if canonical else (64, 64))
+        dims = parse_size(size) if size else (canonical.size if canonical else (64, 64))
         samples = spp if spp is not None else (canonical.spp if canonical else 1024)
         env = environment or (canonical.environment if canonical else "studio")
-        for notice in scene.notices:
-            cli.err.print(f"[yellow]notice:[/] {notice}", markup=True, soft_wrap=True)
+        for line in scene.notices:
+            notice(line)
         start = time.perf_counter()
         result = render_reference(scene, dims, samples, medium=skin, environment=env, roughness=roughness,
                                   anisotropy=anisotropy, seed=seed, name=scene_name)
         result.meta.update({"preset": preset, "view": view, "canonical": canonical is not None})
         write_reference(out_path, Reference(result.image, result.meta, result.first_half))
         noise = result.meta["noise_rel_l1"]
-        cli.err.print(f"wrote {out_path} ({dims[0]}x{dims[1]}, {samples} spp, {result.meta['variant']}, "
+        err.print(f"wrote {out_path} ({dims[0]}x{dims[1]}, {samples} spp, {result.meta['variant']}, "
                       f"{time.perf_counter() - start:.1f} s; noise ~{noise * 100:.1f} % relative L1)", soft_wrap=True)
-    except (DermisError, ParamError) as exc:
-        raise cli.fail(str(exc)) from None
+    except DermisError as exc:
+        raise fail(str(exc)) from None
 
 
 def _fmt(value: float, digits: int = 3) -> str:
@@ -119,7 +112,6 @@ def compare(
 ):
     """Render each real-time mode of SCENE and measure it against a path-traced reference: FLIP,
     relative L1 in linear light, and milliseconds per frame."""
-    cli = _cli()
     try:
         from .reference import compare as cmp
         from .reference import scenes
@@ -133,21 +125,20 @@ def compare(
         chosen = cmp.modes_by_name(modes)
         if frames < 0:
             raise DermisError(f"--frames {frames}: give 0 (no timing) or more")
-        timing = cli.parse_size(timing_size) if timing_size else None
+        timing = parse_size(timing_size) if timing_size else None
         cmp.require_flip()
         made_for = ref.meta.get("scene")
         if made_for and made_for != scene_name:
-            cli.err.print(f"[yellow]notice:[/] {reference_path} was made for '{made_for}', not '{scene_name}'",
-                          markup=True, soft_wrap=True)
+            notice(f"{reference_path} was made for '{made_for}', not '{scene_name}'")
         scene, _ = _load(scene_name, ref.meta.get("preset"), ref.meta.get("view"))
         result = cmp.compare(scene, ref, chosen, frames=frames, timing_size=timing, name=scene_name)
         written = cmp.write_pictures(result, out_dir) if out_dir is not None else []
-    except (DermisError, ParamError) as exc:
-        raise cli.fail(str(exc)) from None
+    except DermisError as exc:
+        raise fail(str(exc)) from None
     if as_json:
         data = result.to_json()
         data["pictures"] = [str(p) for p in written]
-        cli.out.print(json.dumps(data, indent=2), soft_wrap=True, markup=False)
+        out.print(json.dumps(data, indent=2), soft_wrap=True, markup=False)
         return
     from rich.table import Table
 
@@ -162,11 +153,11 @@ def compare(
         style = "bold green" if r.mode == best else None
         table.add_row(r.mode, _fmt(r.flip), _fmt(r.rel_l1), _fmt(r.rel_rmse), _fmt(r.ratio, 2), _fmt(r.ms_per_frame, 1),
                       style=style)
-    cli.out.print(table)
+    out.print(table)
     by_rmse = result.best_by("rel_rmse").mode
-    cli.out.print(f"closest by FLIP: {best}; by the noise-free RMS error: {by_rmse}. "
+    out.print(f"closest by FLIP: {best}; by the noise-free RMS error: {by_rmse}. "
                   "FLIP: HDR-FLIP over covered pixels; rel. L1 = sum|a-b|/sum|b| in linear light; "
                   "*noise-free estimate from the reference's two halves; brightness = sum a / sum b; "
                   f"timed on {result.renderer}.", soft_wrap=True)
     for path in written:
-        cli.err.print(f"wrote {path}", soft_wrap=True)
+        err.print(f"wrote {path}", soft_wrap=True)

@@ -8,10 +8,9 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli import (DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt, UnitsOpt, UvOpt,
-                  ViewOpt, _scene_from_flags, fail, parse_size)
+from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt,
+                         UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags)
 from .errors import DermisError
-from .params import ParamError
 
 VIEWER_MODULES = ("moderngl_window", "imgui_bundle")  # and glfw for a real window
 INSTALL = 'pip install "dermis[viewer]"'
@@ -27,6 +26,7 @@ def _missing_dependency(headless: bool) -> str | None:
     return None
 
 
+@guarded
 def view(
     source: SceneArg = None,
     size: Annotated[str, typer.Option("--size", help="window size, WIDTHxHEIGHT")] = "1280x720",
@@ -46,44 +46,42 @@ def view(
     frames: Annotated[Optional[int], typer.Option("--frames", help="draw N frames, then exit (headless: 1 unless given)")] = None,
     screenshot: Annotated[Optional[Path], typer.Option("--screenshot", help="save the last frame as this PNG, then exit")] = None,
     with_ui: Annotated[bool, typer.Option("--with-ui", help="the screenshot shows the panel too")] = False,
+    confine: ConfineOpt = None,
 ):
     """Open the interactive viewer: orbit the head, a control for every parameter, shader hot reload."""
-    try:
-        from .params import check_layer
-        from .render.renderer import check_pipeline, check_ts_size
+    from .user_paths import output_file
+    from .params import check_layer
+    from .render.renderer import check_pipeline, check_ts_size
 
-        dims = parse_size(size)
-        check_layer(layer)
-        check_pipeline(pipeline)
-        if ts_size is not None:
-            check_ts_size(ts_size)
-        if frames is not None and frames < 1:
-            raise DermisError(f"--frames {frames}: draw at least one frame")
-        if screenshot is not None:
-            if screenshot.suffix.lower() != ".png":
-                raise DermisError(f"--screenshot {screenshot}: the viewer saves PNG; name it .png")
-            if not screenshot.parent.exists():
-                raise DermisError(f"{screenshot}: the folder {screenshot.parent} does not exist; create it first")
-            if frames is None:
-                frames = 1
-        if headless and frames is None:
+    dims = parse_size(size)
+    check_layer(layer)
+    check_pipeline(pipeline)
+    if ts_size is not None:
+        check_ts_size(ts_size)
+    if frames is not None and frames < 1:
+        raise DermisError(f"--frames {frames}: draw at least one frame")
+    if screenshot is not None:
+        if screenshot.suffix.lower() != ".png":
+            raise DermisError(f"--screenshot {screenshot}: the viewer saves PNG; name it .png")
+        output_file(screenshot, "screenshot")
+        if frames is None:
             frames = 1
-        missing = _missing_dependency(headless)
-        if missing:
-            raise DermisError(f"the viewer needs the optional package {missing}: {INSTALL}")
-        from .viewer.app import Viewer, check_display, open_window
+    if headless and frames is None:
+        frames = 1
+    missing = _missing_dependency(headless)
+    if missing:
+        raise DermisError(f"the viewer needs the optional package {missing}: {INSTALL}")
+    from .viewer.app import Viewer, check_display, open_window
 
-        if not headless:
-            check_display()  # before a long scene load
-        scene = _scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
-                                  environment)
-        window = open_window(dims, headless=headless, title=f"dermis - {scene.source}")
-        try:
-            viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size)
-        except BaseException:
-            window.destroy()
-            raise
-        with viewer:
-            viewer.run(frames=frames, screenshot=screenshot, with_ui=with_ui)
-    except (DermisError, ParamError) as exc:
-        raise fail(str(exc)) from None  # fail() escapes markup
+    if not headless:
+        check_display()  # before a long scene load
+    scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
+                             environment, confine)
+    window = open_window(dims, headless=headless, title=f"dermis - {scene.source}")
+    try:
+        viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size)
+    except BaseException:
+        window.destroy()
+        raise
+    with viewer:
+        viewer.run(frames=frames, screenshot=screenshot, with_ui=with_ui)

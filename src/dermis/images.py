@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DermisError
+from .native_output import quiet_native_output
+from .user_paths import input_file, output_file
 
 EXR_SUFFIXES = {".exr"}
 LDR_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".tga", ".webp"}
@@ -23,17 +25,21 @@ LDR_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".tga", ".webp
 @contextmanager
 def atomic_path(target: str | os.PathLike):
     """Yield a temporary path beside ``target``; rename it over ``target`` on success."""
-    target = Path(target)
-    if not target.parent.exists():
-        raise DermisError(f"{target}: the folder {target.parent} does not exist; create it first")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+    target = output_file(target)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name[:200]}.", suffix=target.suffix[:10], dir=target.parent)
+    except OSError as exc:
+        raise DermisError(f"{target}: cannot write into {target.parent} ({exc.strerror})") from None
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
     try:
         yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written image gets the usual permissions
-        os.replace(tmp, target)
+        try:
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written image gets the usual permissions
+            os.replace(tmp, target)
+        except OSError as exc:
+            raise DermisError(f"{target}: cannot write it ({exc.strerror})") from None
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -76,52 +82,95 @@ def write_exr(path, linear: np.ndarray, half: bool = True) -> None:
         OpenEXR.File(header, {channels: data}).write(str(tmp))
 
 
+# The largest image dermis reads: a side of 16384 texels (what GL 4.5 drivers commonly allow, and 4x the
+# largest skin maps in use) and as many pixels as a 16384² square. Pillow's own limit (89 M pixels) is
+# replaced by this one, checked from the header before anything is decoded.
+MAX_IMAGE_SIDE = 16384
+MAX_IMAGE_PIXELS = MAX_IMAGE_SIDE * MAX_IMAGE_SIDE
+
+
+def check_image_header(size, where) -> None:
+    """Refuse an image whose header claims more pixels than dermis reads (before decoding a byte)."""
+    w, h = (int(v) for v in size)
+    if w < 1 or h < 1:
+        raise DermisError(f"{where}: the image is {w}x{h} pixels; it is empty or corrupt")
+    if max(w, h) > MAX_IMAGE_SIDE or w * h > MAX_IMAGE_PIXELS:
+        raise DermisError(f"{where}: the image claims {w}x{h} pixels, more than dermis reads "
+                          f"({MAX_IMAGE_SIDE} a side); resize it, or the file is corrupt")
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return (text or type(exc).__name__)[:160]
+
+
 def read_exr(path) -> np.ndarray:
     """Read an EXR as float32 (H, W, C)."""
     import OpenEXR
 
     try:
-        with OpenEXR.File(str(path)) as exr:
+        with quiet_native_output(), OpenEXR.File(str(path), header_only=True) as exr:
+            window = exr.header().get("dataWindow")
+        if window is not None:
+            (x0, y0), (x1, y1) = (tuple(int(v) for v in corner) for corner in window)
+            check_image_header((x1 - x0 + 1, y1 - y0 + 1), path)
+        with quiet_native_output(), OpenEXR.File(str(path)) as exr:
             channels = exr.channels()
             for name in ("RGBA", "RGB"):
                 if name in channels:
-                    return np.asarray(channels[name].pixels, np.float32)
-            first = next(iter(channels.values())).pixels
-            return np.asarray(first, np.float32).reshape(first.shape[0], first.shape[1], -1)
+                    data = np.asarray(channels[name].pixels, np.float32)
+                    break
+            else:
+                first = next(iter(channels.values())).pixels
+                data = np.asarray(first, np.float32).reshape(first.shape[0], first.shape[1], -1)
     except DermisError:
         raise
-    except Exception as exc:  # OpenEXR raises bare Exceptions for unreadable files
-        raise DermisError(f"{path}: not a readable EXR image ({exc})") from None
+    except Exception as exc:  # OpenEXR raises bare Exceptions (and others) for unreadable files
+        raise DermisError(f"{path}: not a readable EXR image ({_reason(exc)})") from None
+    if data.ndim != 3 or data.shape[2] < 1 or data.size == 0:
+        raise DermisError(f"{path}: not a usable EXR image (no pixel channels)")
+    return data
 
 
-def read_image(path) -> np.ndarray:
+def read_image(path, notices: list[str] | None = None) -> np.ndarray:
     """Read an image file into (H, W, C) with its stored values, unconverted.
 
     8-bit files give uint8, 16-bit files uint16, EXR float32. The caller decides
-    the colour space; this function never guesses one.
+    the colour space; this function never guesses one. What the decoder warns about (bad EXIF, an odd
+    palette) is appended to ``notices``; a damaged file is one DermisError.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise DermisError(f"{path}: image file not found")
+    import warnings
+
+    path = input_file(path, "image file")
     if path.suffix.lower() in EXR_SUFFIXES:
         return read_exr(path)
-    from PIL import Image, UnidentifiedImageError
+    from PIL import Image
 
+    Image.MAX_IMAGE_PIXELS = None  # checked by check_image_header, with dermis' own limit and message
     try:
-        with Image.open(path) as image:
-            image.load()
-            if image.mode in ("I;16", "I;16B", "I;16L", "I"):
-                data = np.asarray(image, dtype=np.uint16 if image.mode.startswith("I;16") else np.int32)
-                if data.dtype == np.int32:
-                    data = np.clip(data, 0, 65535).astype(np.uint16)
-            elif image.mode in ("L", "RGB", "RGBA", "LA"):
-                data = np.asarray(image)
-            else:
-                data = np.asarray(image.convert("RGBA" if "A" in image.mode else "RGB"))
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
-        raise DermisError(f"{path}: not a readable image ({exc}); re-export it as PNG or JPEG") from None
+        with quiet_native_output(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with Image.open(path) as image:
+                check_image_header(image.size, path)
+                image.load()
+                if image.mode in ("I;16", "I;16B", "I;16L", "I"):
+                    data = np.asarray(image, dtype=np.uint16 if image.mode.startswith("I;16") else np.int32)
+                    if data.dtype == np.int32:
+                        data = np.clip(data, 0, 65535).astype(np.uint16)
+                elif image.mode in ("L", "RGB", "RGBA", "LA"):
+                    data = np.asarray(image)
+                else:
+                    data = np.asarray(image.convert("RGBA" if "A" in image.mode else "RGB"))
+    except DermisError:
+        raise
+    except Exception as exc:  # a decoder of untrusted bytes: Pillow's plugins raise many types
+        raise DermisError(f"{path}: not a readable image ({_reason(exc)}); re-export it as PNG or JPEG") from None
+    if notices is not None:
+        notices.extend(f"{path}: {_reason(w.message)}" for w in caught)
     if data.ndim == 2:
         data = data[:, :, None]
+    if data.ndim != 3 or data.size == 0 or data.dtype.kind not in "uif":
+        raise DermisError(f"{path}: not a usable image (decoded to {data.shape} {data.dtype})")
     return np.ascontiguousarray(data)
 
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from .errors import DermisError
 from .images import write_exr, write_png
+from .user_paths import kind_of, output_file
 
 OUTPUT_SUFFIXES = (".png", ".exr")
 
@@ -22,12 +23,10 @@ def output_encoding(path: str | Path) -> str:
 
 def check_output_path(path: str | Path) -> Path:
     path = Path(path)
-    output_encoding(path)
-    if path.is_dir():
+    if kind_of(path, "output image") == "dir":
         raise DermisError(f"{path}: is a folder; give a file name such as {path / 'head.png'}")
-    if not path.parent.exists():
-        raise DermisError(f"{path}: the folder {path.parent} does not exist; create it first")
-    return path
+    output_encoding(path)
+    return output_file(path, "output image")
 
 
 def write_image(path: str | Path, image) -> None:

@@ -2,7 +2,7 @@
 
 Every other place derives from here: the GLSL uniform block (render.uniforms),
 ``--set`` and ``--enable/--disable`` (cli), scene files' ``[params]``,
-``dermis info --json`` and the docs table. Nothing of dermis is imported here.
+``dermis info --json`` and the docs table. Nothing of dermis but its error type is imported here.
 """
 
 from __future__ import annotations
@@ -11,9 +11,12 @@ import math
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from .errors import DermisError
 
-class ParamError(ValueError):
-    """A bad parameter name or value; the message names the parameter."""
+
+class ParamError(DermisError, ValueError):
+    """A bad parameter name or value; the message names the parameter (a user's mistake, as every
+    :class:`DermisError`; still a ``ValueError`` for API callers that catch that)."""
 
 
 @dataclass(frozen=True)
@@ -218,22 +221,28 @@ def check_layer(name: str) -> str:
     return name
 
 
+def _number(name: str, value) -> float:
+    """One number of parameter ``name``: a real number, or text that reads as one (``--set``)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ParamError(f"parameter '{name}' needs a number, got {value!r:.60}")
+    try:
+        return float(value)
+    except (ValueError, OverflowError):  # text that is no number; an integer too large for a float
+        raise ParamError(f"parameter '{name}' needs a number, got {value!r:.60}") from None
+
+
 def validate(name: str, value) -> float | tuple[float, float, float]:
     """Check one value against its parameter's kind and range; return it normalised."""
     p = parameter(name)
     if p.kind == "color":
-        try:
-            rgb = tuple(float(c) for c in value)
-        except TypeError:
-            rgb = (float(value),) * 3
-        if len(rgb) != 3:
-            raise ParamError(f"parameter '{name}' is a colour: give three numbers r,g,b")
-        values = rgb
+        if isinstance(value, (list, tuple)):
+            if len(value) != 3:
+                raise ParamError(f"parameter '{name}' is a colour: give three numbers r,g,b")
+            values = tuple(_number(name, c) for c in value)
+        else:
+            values = (_number(name, value),) * 3
     else:
-        try:
-            values = (float(value),)
-        except (TypeError, ValueError):
-            raise ParamError(f"parameter '{name}' needs a number, got {value!r}") from None
+        values = (_number(name, value),)
     for v in values:
         if not math.isfinite(v) or not (p.min <= v <= p.max):
             units = f" {p.units}" if p.units else ""
@@ -278,6 +287,8 @@ class Params:
 
     def set_technique(self, name: str, on: bool) -> None:
         technique(name)
+        if not isinstance(on, (bool, int)) or isinstance(on, int) and on not in (0, 1):
+            raise ParamError(f"technique '{name}' must be true or false, got {on!r:.60}")
         self._techniques[name] = bool(on)
 
     def enabled(self, name: str) -> bool:

@@ -7,8 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import DermisError
-
-MAX_LIGHTS = 4
+from ..scene.lights import MAX_LIGHTS  # the block's light array has this many slots
 MAX_SHADOW_MAPS = 2
 BLOCK_NAME = "Frame"
 BLOCK_BINDING = 1

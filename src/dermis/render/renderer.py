@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..bake.environment import EnvironmentCubes, default_environment, irradiance_sh9
-from ..errors import DermisError
+from ..errors import DermisError, ShaderError
 from ..images import linear_to_srgb
 from ..params import LAYER_NAMES, PIPELINES, TECHNIQUES, Params, layer as layer_spec
 from ..scene.camera import Camera, frame_box
@@ -266,8 +266,16 @@ class Renderer:
                     fragment_shader=shader_source.build(fragment, d, prelude),
                     geometry_shader=shader_source.build(geometry, d, prelude) if geometry else None,
                 )
-            except Exception as exc:  # a shader bug, not a user's mistake: keep the compiler's text
-                raise RuntimeError(f"GLSL compile failed for {vertex}+{fragment} {sorted(defines)}:\n{exc}") from exc
+            except ShaderError:
+                raise
+            except Exception as exc:  # moderngl raises a bare Error with the compiler's log
+                log = str(exc).strip()
+                first = next((line.strip() for line in log.splitlines() if "error" in line.lower()), log[:120])
+                raise ShaderError(
+                    f"GLSL compile failed for {vertex}+{fragment}+{geometry or '-'} ({' '.join(first.split())[:160]}); "
+                    f"the driver ({self.ctx.info.get('GL_RENDERER', '?')}) or the installed shaders are at fault: "
+                    "reinstall dermis and report it with `dermis info`",
+                    f"GLSL compile failed for {vertex}+{fragment} {sorted(defines)}:\n{log}") from None
             for name, binding in ((uniforms.BLOCK_NAME, uniforms.BLOCK_BINDING), (FRAME_BLOCK, FRAME_BINDING)):
                 if name in program:
                     program[name].binding = binding

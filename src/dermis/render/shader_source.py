@@ -27,7 +27,14 @@ def shader_dir():
 
 @lru_cache(maxsize=None)
 def _read(name: str) -> str:
-    return (shader_dir() / name).read_text()
+    from ..errors import ShaderError
+
+    try:
+        return (shader_dir() / name).read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ShaderError(f"the shader file {name} is missing or unreadable from {shader_dir()} "
+                          f"({getattr(exc, 'strerror', None) or exc}); the installation is incomplete: "
+                          "reinstall dermis") from None
 
 
 def clear_cache() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import DermisError
 from ..images import srgb_to_linear, to_unit_float
 from ..scene.maps import MAP_KINDS, SRGB, MapImage
 
@@ -34,6 +35,10 @@ def upload_map(ctx, image: MapImage, anisotropy: float = 1.0):
     """One map as a texture; 8-bit sRGB maps keep 8 bits and decode in the sampler."""
     data = image.data
     h, w, c = data.shape
+    limit = int(ctx.info.get("GL_MAX_TEXTURE_SIZE", 16384))
+    if max(w, h) > limit:
+        raise DermisError(f"{image.source}: the '{image.kind}' map is {w}x{h}, larger than this OpenGL's largest "
+                          f"texture ({limit}); resize it to {limit} or less")
     if data.dtype == np.uint8:
         if image.color_space == SRGB and c in (3, 4):
             fmt = GL_SRGB8 if c == 3 else GL_SRGB8_ALPHA8

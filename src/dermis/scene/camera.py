@@ -29,6 +29,16 @@ class CameraSpec:
     target: tuple[float, float, float] | None = None
     margin: float = 1.08  # >1 leaves space around the framed box
 
+    def __post_init__(self):
+        if not (isinstance(self.fov_y, (int, float)) and math.isfinite(self.fov_y) and 1.0 <= self.fov_y <= 170.0):
+            raise DermisError(f"camera fov {self.fov_y!r:.40} is out of range [1, 170] degrees")
+        for name in ("position", "target"):
+            value = getattr(self, name)
+            if value is not None and (len(value) != 3 or not all(math.isfinite(v) and abs(v) <= 1e9 for v in value)):
+                raise DermisError(f"camera {name} {value!r:.80} must be three finite numbers within ±1e9 units")
+        if self.position is not None and self.target is not None and tuple(self.position) == tuple(self.target):
+            raise DermisError("the camera's position and target are the same point; it must look from somewhere else")
+
 
 @dataclass(frozen=True)
 class Camera:
@@ -113,5 +123,7 @@ def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -
         need = np.maximum(np.abs(corners @ right) / tx, np.abs(corners @ up) / ty) * spec.margin + along
         position = target + back * float(need.max())
     distance = norm3(position - target)
+    if not distance > 0:
+        raise DermisError("the camera sits on its target (the head's centre); give a position away from it")
     near = max(distance - 2.0 * radius, distance * 0.02)
     return Camera(position, target, up, spec.fov_y, near, distance + 2.0 * radius)

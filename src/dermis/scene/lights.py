@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import DermisError
 
+MAX_LIGHTS = 4  # lights the shader sums (the Frame uniform block's array)
 LIGHT_TYPES = ("directional", "point")
 LIGHT_SPACES = ("world", "camera")
 
@@ -36,6 +37,8 @@ class Light:
             raise DermisError(f"light space '{self.space}' is not one of {', '.join(LIGHT_SPACES)}")
         if not np.isfinite(self.vector).all() or not np.isfinite(self.color).all() or not np.isfinite(self.intensity):
             raise DermisError("a light has a NaN or infinite value; check the scene's [[lights]]")
+        if max(abs(v) for v in self.vector) > 1e9 or max(self.color) > 1e6 or self.intensity > 1e6:
+            raise DermisError("a light's vector must lie within ±1e9 units, its colour and intensity at most 1e6")
         if self.type == "directional" and np.linalg.norm(self.vector) == 0:
             raise DermisError("a directional light needs a non-zero direction")
         if self.intensity < 0 or min(self.color) < 0:

@@ -6,15 +6,26 @@ smooth unit normals, MikkTSpace tangents, UVs with a top-left origin.
 
 from __future__ import annotations
 
-import warnings
+import json
+import logging
+import re
+import struct
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 
 from ..errors import DermisError
+from ..native_output import quiet_native_output
+from ..user_paths import confined, input_file
 from .maps import MapImage
-from .mesh import Mesh, validate_arrays
+from .mesh import Mesh, validate_arrays, validate_float32_geometry
 from .tangents import compute_tangents
+
+# trimesh logs what it skips (a texture it cannot open) through `logging`; with no handler Python would
+# print those lines raw. dermis checks what it needs itself and says it in its own words.
+logging.getLogger("trimesh").addHandler(logging.NullHandler())
+logging.getLogger("trimesh").propagate = False
 
 MESH_SUFFIXES = {".glb", ".gltf", ".obj"}
 UV_ORIGINS = ("top-left", "bottom-left")
@@ -43,32 +54,97 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return np.where(length > 1e-20, n / np.maximum(length, 1e-20), fallback)
 
 
+# An OBJ face index is 1-based (negative: counted back from the last vertex); 0 is invalid, and
+# trimesh would quietly read it as some other vertex.
+_OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t](?:.*[ \t])?0(?:/|[ \t]|\r?$)", re.MULTILINE)
+
+
+def _check_obj_text(path: Path) -> None:
+    data = path.read_bytes()
+    match = _OBJ_ZERO_INDEX.search(data)
+    if match:
+        line = data[: match.start()].count(b"\n") + 1
+        raise DermisError(f"{path}: line {line} has a face index 0 (OBJ indices start at 1); the file is corrupt")
+
+
+def referenced_files(path: Path) -> list[Path]:
+    """The other files a mesh file names: a glTF's buffers and images, an OBJ's material libraries and
+    their texture maps (data: URIs excluded). Unreadable structure gives an empty list (the loader then
+    says what is wrong with the file)."""
+    suffix = path.suffix.lower()
+    found: list[Path] = []
+    try:
+        if suffix in (".gltf", ".glb"):
+            raw = path.read_bytes()
+            if suffix == ".glb":
+                if len(raw) < 20 or raw[:4] != b"glTF":
+                    return []
+                length, kind = struct.unpack_from("<II", raw, 12)
+                raw = raw[20: 20 + length] if kind == 0x4E4F534A else b""
+            gltf = json.loads(raw)
+            for group in ("buffers", "images"):
+                for item in gltf.get(group, []) if isinstance(gltf, dict) else []:
+                    uri = item.get("uri") if isinstance(item, dict) else None
+                    if isinstance(uri, str) and not uri.startswith("data:"):
+                        found.append(path.parent / unquote(uri))
+        elif suffix == ".obj":
+            for line in path.read_text(errors="replace").splitlines():
+                if line.startswith("mtllib"):
+                    for name in line.split()[1:]:
+                        mtl = path.parent / name
+                        found.append(mtl)
+                        if mtl.is_file():
+                            for entry in mtl.read_text(errors="replace").splitlines():
+                                parts = entry.split()
+                                if parts and parts[0].lower().startswith(("map_", "bump", "disp", "norm")):
+                                    found.append(mtl.parent / parts[-1])
+    except (OSError, ValueError, RecursionError, struct.error, AttributeError):
+        return found
+    return found
+
+
 def _load_trimesh_scene(path: Path):
     import trimesh
 
     try:
-        with warnings.catch_warnings():  # trimesh warns about material-less OBJ texture slots
-            warnings.simplefilter("ignore", RuntimeWarning)
+        with quiet_native_output():
             loaded = trimesh.load(str(path), process=False)
-    except Exception as exc:  # trimesh raises many types for broken files
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            parts = []
+            if isinstance(loaded, trimesh.Trimesh):
+                parts = [(loaded, np.identity(4))]
+            elif isinstance(loaded, trimesh.Scene):
+                for node in loaded.graph.nodes_geometry:
+                    transform, name = loaded.graph[node]
+                    geom = loaded.geometry[name]
+                    if isinstance(geom, trimesh.Trimesh) and len(geom.faces):
+                        parts.append((geom, np.asarray(transform, np.float64)))
+    except Exception as exc:  # a parser of untrusted bytes: trimesh and its readers raise many types
+        reason = str(exc).strip().splitlines()[0][:160] if str(exc).strip() else type(exc).__name__
         raise DermisError(f"{path}: cannot read this {path.suffix} file ({reason}); it may be truncated or corrupt") from None
-    if isinstance(loaded, trimesh.Trimesh):
-        return [(loaded, np.identity(4))]
-    parts = []
-    if isinstance(loaded, trimesh.Scene):
-        for node in loaded.graph.nodes_geometry:
-            transform, name = loaded.graph[node]
-            geom = loaded.geometry[name]
-            if isinstance(geom, trimesh.Trimesh) and len(geom.faces):
-                parts.append((geom, np.asarray(transform, np.float64)))
     if not parts:
         raise DermisError(f"{path}: the file holds no triangle mesh; export the head as a mesh with UVs")
     return parts
 
 
-def _material_maps(geom, source: str) -> dict[str, MapImage]:
+def _node_transform(transform: np.ndarray, path: Path) -> np.ndarray:
+    """A node's world transform, checked: finite, affine, and invertible (a scale of 0 flattens the head)."""
+    if transform.shape != (4, 4) or not np.isfinite(transform).all():
+        raise DermisError(f"{path}: a node's transform is not a finite 4x4 matrix; the file is corrupt")
+    if not np.allclose(transform[3], (0.0, 0.0, 0.0, 1.0)):
+        raise DermisError(f"{path}: a node's transform has a projective last row; glTF allows affine transforms only")
+    linear = transform[:3, :3]
+    scale = np.abs(np.linalg.svd(linear, compute_uv=False))
+    if not scale.min() > 1e-12 * max(scale.max(), 1e-300):
+        raise DermisError(f"{path}: a node's transform scales the mesh to nothing (a scale of 0); fix the node's scale")
+    return transform
+
+
+def _material_maps(geom, source: str, notices: list[str]) -> dict[str, MapImage]:
     """glTF material textures as dermis maps (colour spaces as the glTF spec defines them)."""
+    from PIL import Image
+
+    from ..images import check_image_header
+
     material = getattr(geom.visual, "material", None)
     maps: dict[str, MapImage] = {}
     if material is None:
@@ -82,26 +158,43 @@ def _material_maps(geom, source: str) -> dict[str, MapImage]:
         image = getattr(material, attribute, None)
         if image is None:
             continue
-        data = np.asarray(image.convert("RGB"))
+        if not isinstance(image, Image.Image):
+            notices.append(f"{source}: the material's {attribute} is not an image ({type(image).__name__}); ignored")
+            continue
+        where = f"{source} ({attribute})"
+        check_image_header(image.size, where)
+        try:  # trimesh opens embedded images lazily: their bytes are decoded here
+            with quiet_native_output():
+                data = np.asarray(image.convert("RGB"))
+        except Exception as exc:  # a decoder of untrusted bytes
+            raise DermisError(f"{where}: the embedded image cannot be decoded ({' '.join(str(exc).split())[:120]}); "
+                              "re-export the file with a good texture") from None
         data = data[:, :, channel : channel + 1] if channel is not None else data
-        maps[kind] = MapImage(kind, np.ascontiguousarray(data), space, f"{source} ({attribute})")
+        maps[kind] = MapImage(kind, np.ascontiguousarray(data), space, where)
     return maps
 
 
-def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str] | None = None):
+def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str] | None = None,
+              confine: str | Path | None = None):
     """Read a mesh file; return ``(Mesh, maps embedded in the file)``.
 
     ``uv_origin`` says where the file's v = 0 lies in its images; it defaults to the
     format's own convention. A mesh without UVs is refused: its maps could not be placed.
+    ``confine``: the mesh file and every file it names must lie inside this folder (dermis.user_paths).
     """
     path = Path(path)
     notices = notices if notices is not None else []
-    if not path.is_file():
-        raise DermisError(f"{path}: mesh file not found")
     suffix = path.suffix.lower()
     if suffix not in MESH_SUFFIXES:
-        raise DermisError(f"{path}: unsupported mesh format '{suffix}'; use .glb, .gltf or .obj")
+        raise DermisError(f"{path}: unsupported mesh format '{suffix or path.name}'; use .glb, .gltf or .obj")
+    input_file(path, "mesh file")
     origin = check_uv_origin(uv_origin or DEFAULT_UV_ORIGIN[suffix])
+    if confine is not None:
+        confined(path, confine, "mesh")
+        for other in referenced_files(path):
+            confined(other, confine, str(path))
+    if suffix == ".obj":
+        _check_obj_text(path)
 
     parts = _load_trimesh_scene(path)
     positions, normals, uvs, indices, offset = [], [], [], [], 0
@@ -112,8 +205,13 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
                 f"{path}: the mesh has no texture coordinates (UVs); unwrap it in your DCC tool "
                 "(or run `xatlas`) and export it again"
             )
+        uv = np.asarray(uv)
+        if uv.ndim != 2 or uv.shape[1] < 2 or uv.dtype.kind not in "fiu":
+            raise DermisError(f"{path}: texture coordinates need two numbers (u, v) per vertex; the file is corrupt")
+        uv = uv[:, :2]
+        transform = _node_transform(transform, path)
         p = np.asarray(geom.vertices, np.float64)
-        validate_arrays(str(path), p, None, np.asarray(uv), np.asarray(geom.faces))
+        validate_arrays(str(path), p, None, uv, np.asarray(geom.faces))
         p = p @ transform[:3, :3].T + transform[:3, 3]
         # trimesh computes normals lazily when the file has none; only take the file's own.
         has_normals = "vertex_normals" in geom._cache.cache
@@ -125,6 +223,7 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         offset += len(p)
     if len(parts) > 1:
         notices.append(f"{path}: {len(parts)} mesh parts merged into one; the first part's material maps are used")
+    validate_float32_geometry(str(path), np.concatenate(positions), np.concatenate(indices))
 
     positions = np.concatenate(positions)
     indices = np.concatenate(indices)
@@ -149,4 +248,4 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         name=path.stem,
         double_sided=any(bool(getattr(getattr(g.visual, "material", None), "doubleSided", False)) for g, _ in parts),
     )
-    return mesh, _material_maps(parts[0][0], str(path))
+    return mesh, _material_maps(parts[0][0], str(path), notices)

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import DermisError
 from ..images import read_image
+from ..user_paths import kind_of
 
 SRGB = "srgb"
 LINEAR = "linear"
@@ -75,14 +76,15 @@ def check_color_space(space: str, where: str) -> str:
     return space
 
 
-def load_map(kind: str, path: str | Path, color_space: str | None = None) -> MapImage:
-    """Read one map file; ``color_space`` defaults to the kind's."""
+def load_map(kind: str, path: str | Path, color_space: str | None = None,
+             notices: list[str] | None = None) -> MapImage:
+    """Read one map file; ``color_space`` defaults to the kind's; the decoder's warnings go to ``notices``."""
     spec = map_kind(kind)
     space = check_color_space(color_space or spec.color_space, f"map '{kind}'")
     path = Path(path)
-    if not path.is_file():
+    if kind_of(path, f"'{kind}' map") == "missing":
         raise DermisError(f"{path}: the '{kind}' map file does not exist; check the path in the scene or --map")
-    data = read_image(path)
-    if not np.isfinite(data).all() if data.dtype.kind == "f" else False:
+    data = read_image(path, notices)
+    if data.dtype.kind == "f" and not np.isfinite(data).all():
         raise DermisError(f"{path}: the '{kind}' map contains NaN or infinite values")
     return MapImage(kind, data, space, str(path))

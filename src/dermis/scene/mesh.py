@@ -57,3 +57,23 @@ def validate_arrays(source: str, positions, normals, uvs, indices) -> None:
         raise DermisError(f"{source}: texture coordinates contain NaN or infinite values")
     if normals is not None and not np.isfinite(normals).all():
         raise DermisError(f"{source}: vertex normals contain NaN or infinite values")
+
+
+MAX_COORDINATE = 1e9  # mesh units; float32 view, shadow and ray math square coordinates
+
+
+def validate_float32_geometry(source: str, positions, indices) -> None:
+    """Refuse geometry that is finite in the file but not drawable as float32: coordinates past
+    ``MAX_COORDINATE`` (they overflow once squared), or a mesh with no area once rounded to float32
+    (every vertex at one point or on one line)."""
+    positions = np.asarray(positions, np.float64)
+    largest = float(np.abs(positions).max())
+    if largest > MAX_COORDINATE:
+        raise DermisError(f"{source}: a vertex lies {largest:.3g} units from the origin (more than {MAX_COORDINATE:.0e}); "
+                          "scale the mesh down and export it again")
+    p32 = positions.astype(np.float32).astype(np.float64)
+    tri = p32[np.asarray(indices)]
+    area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    if not (area2 > 0).any():
+        raise DermisError(f"{source}: every triangle has zero area (the vertices lie at one point or on one line); "
+                          "the mesh is empty or corrupt")

@@ -30,17 +30,19 @@ Scene file::
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import DermisError
 from ..params import ParamError, Params, preset as preset_spec
+from ..user_paths import kind_of
 from .camera import CameraSpec, check_view
 from .lights import LIGHT_RIGS, Light
 from .loaders import check_uv_origin, load_mesh
 from .maps import MapImage, check_color_space, load_map, map_kind
 from .mesh import Mesh
+from .scene_file import scene_file_settings
+from .units import estimate_units_per_meter, units_notice
 
 SCENE_SUFFIXES = {".toml"}
 
@@ -76,116 +78,6 @@ class MapRequest:
         return cls(kind.strip(), Path(path.strip()), check_color_space(space.strip(), f"--map {kind}") if space else None)
 
 
-def _vec3(value, where: str) -> tuple[float, float, float]:
-    try:
-        v = tuple(float(x) for x in value)
-    except (TypeError, ValueError):
-        v = ()
-    if len(v) != 3:
-        raise DermisError(f"{where}: expected three numbers [x, y, z], got {value!r}")
-    return v
-
-
-def _number(value, where: str, lo: float, hi: float) -> float:
-    """A scene file's number, checked: one clear line for text, NaN or a value out of range."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise DermisError(f"{where}: expected a number, got {value!r}") from None
-    if not lo <= number <= hi:
-        raise DermisError(f"{where} = {number:g} is out of range [{lo:g}, {hi:g}]")
-    return number
-
-
-def _units(value, where: str) -> float:
-    try:
-        units = float(value)
-    except (TypeError, ValueError):
-        units = float("nan")
-    if not units > 0 or units == float("inf"):
-        raise DermisError(f"{where}: units per metre must be a positive number, got {value!r}")
-    return units
-
-
-def _read_toml(path: Path) -> dict:
-    try:
-        with path.open("rb") as f:
-            return tomllib.load(f)
-    except tomllib.TOMLDecodeError as exc:
-        raise DermisError(f"{path}: not a valid scene file ({exc})") from None
-    except OSError as exc:
-        raise DermisError(f"{path}: cannot read the scene file ({exc.strerror})") from None
-
-
-def _parse_lights(entries, where: str) -> tuple[Light, ...]:
-    lights = []
-    for i, entry in enumerate(entries):
-        here = f"{where} [[lights]] #{i + 1}"
-        kind = entry.get("type", "directional")
-        key = "position" if kind == "point" else "direction"
-        if key not in entry:
-            raise DermisError(f"{here}: a {kind} light needs '{key}'")
-        lights.append(
-            Light(
-                kind,
-                _vec3(entry[key], f"{here} {key}"),
-                _vec3(entry.get("color", (1.0, 1.0, 1.0)), f"{here} color"),
-                _number(entry.get("intensity", 1.0), f"{here} intensity", 0.0, 1e6),
-                bool(entry.get("shadows", True)),
-                entry.get("space", "world"),
-            )
-        )
-    return tuple(lights)
-
-
-def _scene_file_settings(path: Path) -> dict:
-    """Turn a scene file into the keyword arguments of :func:`load_scene`."""
-    data = _read_toml(path)
-    base = path.parent
-    where = str(path)
-    known = {"mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights", "params", "techniques"}
-    unknown = set(data) - known
-    if unknown:
-        raise DermisError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(known))}")
-    settings: dict = {}
-    if "mesh" in data:
-        settings["mesh"] = base / data["mesh"]
-    if "uv_origin" in data:
-        settings["uv_origin"] = data["uv_origin"]
-    if "units_per_meter" in data:
-        settings["units_per_meter"] = data["units_per_meter"]
-    if "double_sided" in data:
-        if not isinstance(data["double_sided"], bool):
-            raise DermisError(f"{where}: double_sided must be true or false, got {data['double_sided']!r}")
-        settings["double_sided"] = data["double_sided"]
-    if "environment" in data:
-        if not isinstance(data["environment"], str):
-            raise DermisError(f"{where}: environment must be a path (an .hdr/.exr or a baked folder), got {data['environment']!r}")
-        settings["environment"] = base / data["environment"]
-    maps = []
-    for kind, entry in data.get("maps", {}).items():
-        map_kind(kind, where)
-        entry = {"path": entry} if isinstance(entry, str) else dict(entry)
-        if "path" not in entry:
-            raise DermisError(f"{where}: map '{kind}' needs a path")
-        space = entry.get("color_space")
-        maps.append(MapRequest(kind, base / entry["path"], check_color_space(space, f"{where} map '{kind}'") if space else None))
-    settings["maps"] = maps
-    camera = data.get("camera", {})
-    if camera:
-        settings["camera"] = CameraSpec(
-            view=check_view(camera.get("view", "front")),
-            fov_y=_number(camera.get("fov", 25.0), f"{where} camera.fov", 1.0, 170.0),
-            position=_vec3(camera["position"], f"{where} camera.position") if "position" in camera else None,
-            target=_vec3(camera["target"], f"{where} camera.target") if "target" in camera else None,
-        )
-    if "lights" in data:
-        settings["lights"] = _parse_lights(data["lights"], where)
-    settings["params"] = data.get("params", {})
-    settings["techniques"] = data.get("techniques", {})
-    return settings
-
-
 def missing_map_notices(maps: dict, params: Params) -> list[str]:
     """One line per switched-on technique whose maps the scene lacks."""
     from ..params import TECHNIQUES
@@ -202,6 +94,18 @@ def missing_map_notices(maps: dict, params: Params) -> list[str]:
     return notices
 
 
+def _units(value, where: str) -> float:
+    import math
+
+    try:
+        units = float(value)
+    except (TypeError, ValueError, OverflowError):
+        units = float("nan")
+    if isinstance(value, bool) or not (units > 0 and math.isfinite(units)):
+        raise DermisError(f"{where}: units per metre must be a positive number, got {value!r:.60}")
+    return units
+
+
 def load_scene(
     source: str | Path | None = None,
     *,
@@ -212,35 +116,43 @@ def load_scene(
     lights: tuple[Light, ...] | None = None,
     preset: str | None = None,
     environment: str | Path | None = None,
+    confine: str | Path | None = None,
 ) -> Scene:
     """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
 
     Flags given here override what a scene file says. ``preset`` names a light situation
     (params.PRESETS): its rig replaces the lights and its values are applied first.
     ``environment`` (an .hdr/.exr or a baked environment folder) is checked to exist here and
-    loaded by the renderer.
+    loaded by the renderer. ``confine``: a folder that every file a scene file names (its mesh, maps,
+    environment, and the files a glTF or OBJ refers to) must resolve inside, for scene files from
+    someone else; the caller's own arguments (``source``, ``maps``, ``environment``) are not confined.
+    Without ``units_per_meter`` from the caller or the scene file, a mesh file's units are estimated
+    from the head's size (dermis.scene.units) and a notice says so.
     """
     notices: list[str] = []
     settings: dict = {"maps": [], "params": {}, "techniques": {}}
     mesh_path = None
+    if confine is not None:
+        from ..user_paths import input_dir
+
+        input_dir(confine, "confining folder (--confine)")
     if source is not None:
         source = Path(source)
-        if not source.exists():
+        found = kind_of(source, "scene or mesh file")
+        if found == "missing":
             raise DermisError(f"{source}: file not found")
         if source.suffix.lower() in SCENE_SUFFIXES:
-            settings = _scene_file_settings(source)
+            settings = scene_file_settings(source, confine)
             mesh_path = settings.get("mesh")
         else:
             mesh_path = source
     if uv_origin is not None:
-        settings["uv_origin"] = uv_origin
+        settings["uv_origin"] = check_uv_origin(uv_origin)
     if units_per_meter is not None:
-        settings["units_per_meter"] = units_per_meter
-    if uv_origin is not None:
-        check_uv_origin(uv_origin)
+        settings["units_per_meter"] = _units(units_per_meter, "--units-per-meter")
     if environment is not None:
         settings["environment"] = Path(environment)
-    if settings.get("environment") is not None and not settings["environment"].exists():
+    if settings.get("environment") is not None and kind_of(settings["environment"], "environment") == "missing":
         raise DermisError(f"{settings['environment']}: environment not found "
                           "(give an equirectangular .hdr/.exr or a baked environment folder)")
 
@@ -253,17 +165,20 @@ def load_scene(
         scene_units = 1.0  # the default head is modelled in metres
         label = "default head"
     else:
-        mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices)
-        scene_units = 1.0
+        mesh_confine = confine if mesh_path is not source else None
+        mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices, confine=mesh_confine)
         label = str(source)
+        if "units_per_meter" not in settings:
+            scene_units = estimate_units_per_meter(mesh.positions)
+            notices.append(units_notice(str(mesh_path), scene_units))
     if "units_per_meter" in settings:
-        scene_units = _units(settings["units_per_meter"], "units_per_meter")
+        scene_units = settings["units_per_meter"]
     if "double_sided" in settings:
         mesh = replace(mesh, double_sided=settings["double_sided"])
 
     loaded = dict(embedded)
     for request in settings["maps"] + list(maps or []):
-        loaded[request.kind] = load_map(request.kind, request.path, request.color_space)
+        loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
 
     try:
         params = Params()
@@ -273,8 +188,6 @@ def load_scene(
         for name, value in settings["params"].items():
             params[name] = value
         for name, on in settings["techniques"].items():
-            if not isinstance(on, bool):
-                raise ParamError(f"technique '{name}' must be true or false, got {on!r}")
             params.set_technique(name, on)
     except ParamError as exc:
         raise DermisError(f"{source or 'scene'}: {exc}") from None

@@ -500,7 +500,7 @@ class Viewer:
             image = renderer.render(self.params, layer=self.layer, pipeline=self.pipeline, ts_size=self.ts_size,
                                     encoding="srgb", size=self._buffer_size())
         except Exception as exc:  # a GLSL compile error above all: the viewer keeps running and shows it
-            message = str(exc).strip() or type(exc).__name__
+            message = getattr(exc, "log", "") or str(exc).strip() or type(exc).__name__
             if message != self.error:
                 print(f"dermis view: render failed: {message}", file=sys.stderr)
             self.error = message

@@ -1,0 +1,110 @@
+"""What every ``dermis`` command shares: the consoles, the one-line error, the option types, and the
+scene built from the scene flags. Each command module imports from here; nothing here imports a command.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from .errors import DermisError
+
+err = Console(stderr=True, highlight=False)
+out = Console(highlight=False)
+
+EXIT_USER_ERROR = 2
+
+
+def fail(message: str) -> typer.Exit:
+    """Print ``message`` as one ``error:`` line; the caller raises the returned exit (status 2)."""
+    # the message is the user's data (paths, TOML keys such as [[lights]]): never rich markup
+    err.print(f"[bold red]error:[/] {escape(one_line(message))}", markup=True, soft_wrap=True)
+    return typer.Exit(EXIT_USER_ERROR)
+
+
+def one_line(message: str, limit: int = 600) -> str:
+    """A message folded onto one line and cut at ``limit`` characters (a long path or value stays readable)."""
+    text = " ".join(str(message).split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def notice(message: str) -> None:
+    err.print(f"[yellow]notice:[/] {escape(one_line(message))}", markup=True, soft_wrap=True)
+
+
+def guarded(fn):
+    """Run a command so that a user's mistake (any :class:`DermisError`) is one line and exit 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        from .native_output import quiet_native_output
+
+        try:
+            with quiet_native_output():
+                return fn(*args, **kwargs)
+        except DermisError as exc:
+            raise fail(str(exc)) from None
+
+    return wrapper
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise DermisError(f"--size '{text}': write it as WIDTHxHEIGHT, for example 1280x720") from None
+    from .render.renderer import check_size
+
+    return check_size((w, h))
+
+
+def check_samples(samples: int) -> int:
+    if not 0 <= samples <= 16:
+        raise DermisError(f"--samples {samples} is out of range [0, 16]")
+    return samples
+
+
+SceneArg = Annotated[Optional[Path], typer.Argument(help="mesh (.glb/.gltf/.obj) or scene (.toml); none: the default head")]
+MapOpt = Annotated[Optional[list[str]], typer.Option("--map", help="KIND[@srgb|@linear]=PATH, repeatable")]
+UvOpt = Annotated[Optional[str], typer.Option("--uv-origin", help="where v=0 lies in the images: top-left (glTF) or bottom-left (OBJ/OpenGL)")]
+UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre; default: from the scene file, else estimated from the head's size (and announced)")]
+SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE, repeatable; `dermis info` lists the names")]
+ViewOpt = Annotated[Optional[str], typer.Option("--view", help="front | left | right | back")]
+PresetOpt = Annotated[Optional[str], typer.Option("--preset", help="light situation: three-point | outdoor | front | backlit")]
+EnableOpt = Annotated[Optional[list[str]], typer.Option("--enable", help="switch a technique on, repeatable")]
+DisableOpt = Annotated[Optional[list[str]], typer.Option("--disable", help="switch a technique off, repeatable")]
+EnvironmentOpt = Annotated[Optional[Path], typer.Option(
+    "--environment", help="environment light: an equirectangular .hdr/.exr or a baked environment folder")]
+ConfineOpt = Annotated[Optional[Path], typer.Option(
+    "--confine", help="for scene files you did not write: every file the scene names must lie inside this folder")]
+SamplesOpt = Annotated[int, typer.Option("--samples", help="MSAA samples (0 = off)")]
+
+
+def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, view=None, sets=None, enable=None,
+                     disable=None, preset=None, environment=None, confine=None):
+    """The scene the scene flags describe, each flag checked before the (slow) load; notices printed."""
+    from .params import parse_assignment, preset as preset_spec, technique
+    from .scene.scene import MapRequest, load_scene
+
+    requests = [MapRequest.parse(m) for m in maps or []]
+    assignments = [parse_assignment(s) for s in sets or []]
+    for name in (enable or []) + (disable or []):
+        technique(name)
+    if preset is not None:
+        preset_spec(preset)
+    scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
+                       preset=preset, environment=environment, confine=confine)
+    for name, value in assignments:
+        scene.params[name] = value
+    for name in enable or []:
+        scene.params.set_technique(name, True)
+    for name in disable or []:
+        scene.params.set_technique(name, False)
+    for line in scene.notices:
+        notice(line)
+    return scene

@@ -1,0 +1,206 @@
+"""Reading a scene file (TOML) into :func:`dermis.scene.scene.load_scene`'s settings, every value checked.
+
+A scene file may come from anyone (a render service, a batch of scenes someone sent): it is read as a
+regular file of at most ``MAX_SCENE_BYTES``, as UTF-8, and every key's type, finiteness and range is
+checked before anything uses it, with one line naming the file and the key. Unknown keys are errors
+(a typo must not silently do nothing).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+from ..errors import DermisError
+from ..user_paths import confined, read_capped
+from .camera import CameraSpec, check_view
+from .lights import LIGHT_SPACES, LIGHT_TYPES, MAX_LIGHTS, Light
+from .loaders import UV_ORIGINS
+from .maps import COLOR_SPACES, map_kind
+
+MAX_SCENE_BYTES = 1 << 20  # a scene file is a few hundred bytes; a megabyte is a wrong file
+MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
+
+TOP_KEYS = ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
+            "params", "techniques")
+CAMERA_KEYS = ("view", "fov", "position", "target")
+LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "shadows", "space")
+MAP_KEYS = ("path", "color_space")
+
+
+def _type_name(value) -> str:
+    return {bool: "true/false", int: "an integer", float: "a number", str: "text", list: "a list",
+            dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _show(value) -> str:
+    """A value for an error line: short, whatever it is (a 5,000-digit integer prints as its size)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**15:
+        return f"an integer of {len(str(abs(value))) if abs(value) < 10**4000 else 'thousands of'} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+class _Where:
+    """The file and key an error names."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __call__(self, key: str) -> str:
+        return f"{self.path}: {key}"
+
+
+def number(value, where: str, lo: float, hi: float) -> float:
+    """A finite number in [lo, hi]; text, true/false, lists and integers too large for a float are refused."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise DermisError(f"{where}: expected a number, got {_type_name(value)} {_show(value)}")
+    try:
+        x = float(value)
+    except OverflowError:
+        raise DermisError(f"{where}: {_show(value)} is too large; expected a number in [{lo:g}, {hi:g}]") from None
+    if not math.isfinite(x) or not lo <= x <= hi:
+        raise DermisError(f"{where} = {x:g} is out of range [{lo:g}, {hi:g}]")
+    return x
+
+
+def vec3(value, where: str, lo: float = -MAX_COORDINATE, hi: float = MAX_COORDINATE) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise DermisError(f"{where}: expected three numbers [x, y, z], got {_type_name(value)} {_show(value)}")
+    return tuple(number(v, f"{where}[{i}]", lo, hi) for i, v in enumerate(value))
+
+
+def text(value, where: str, choices: tuple[str, ...] | None = None) -> str:
+    if not isinstance(value, str):
+        expect = f"one of {', '.join(choices)}" if choices else "text"
+        raise DermisError(f"{where}: expected {expect}, got {_type_name(value)} {_show(value)}")
+    if choices is not None and value not in choices:
+        raise DermisError(f"{where}: '{value[:60]}' is not one of {', '.join(choices)}")
+    return value
+
+
+def boolean(value, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise DermisError(f"{where}: expected true or false, got {_type_name(value)} {_show(value)}")
+    return value
+
+
+def table(value, where: str, keys: tuple[str, ...] | None = None) -> dict:
+    if not isinstance(value, dict):
+        raise DermisError(f"{where}: expected a table ([{where.rsplit(' ', 1)[-1]}] or {{ ... }}), "
+                          f"got {_type_name(value)} {_show(value)}")
+    if keys is not None:
+        unknown = sorted(set(value) - set(keys))
+        if unknown:
+            raise DermisError(f"{where}: unknown key(s) {', '.join(k[:40] for k in unknown[:5])}; known: {', '.join(keys)}")
+    return value
+
+
+def file_path(value, base: Path, where: str, confine) -> Path:
+    """A path the scene names, relative to the scene file's folder, confined when asked."""
+    if not isinstance(value, str) or not value.strip():
+        raise DermisError(f"{where}: expected a file path as text, got {_type_name(value)} {_show(value)}")
+    if "\x00" in value:
+        raise DermisError(f"{where}: the path holds a NUL character")
+    return confined(base / value, confine, where)
+
+
+def read_toml(path: Path) -> dict:
+    """The scene file's table: a regular file, UTF-8, valid TOML, of a sane size and depth."""
+    raw = read_capped(path, MAX_SCENE_BYTES, "scene file")
+    try:
+        source = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise DermisError(f"{path}: line {line} is not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
+                          "save the scene file as UTF-8") from None
+    try:
+        return tomllib.loads(source)
+    except tomllib.TOMLDecodeError as exc:
+        raise DermisError(f"{path}: not a valid scene file ({exc})") from None
+    except RecursionError:
+        raise DermisError(f"{path}: not a valid scene file (arrays or tables nested too deep)") from None
+    except ValueError as exc:  # an integer past Python's 4,300-digit conversion limit
+        raise DermisError(f"{path}: not a valid scene file ({' '.join(str(exc).split())[:120]})") from None
+
+
+def _light(entry, here: str) -> Light:
+    entry = table(entry, here, LIGHT_KEYS)
+    kind = text(entry.get("type", "directional"), f"{here} type", LIGHT_TYPES)
+    key = "position" if kind == "point" else "direction"
+    if key not in entry:
+        raise DermisError(f"{here}: a {kind} light needs '{key}'")
+    vector = vec3(entry[key], f"{here} {key}")
+    if kind == "directional" and max(abs(v) for v in vector) == 0.0:
+        raise DermisError(f"{here} direction: a directional light needs a non-zero direction")
+    return Light(kind, vector, vec3(entry.get("color", [1.0, 1.0, 1.0]), f"{here} color", 0.0, 1e6),
+                 number(entry.get("intensity", 1.0), f"{here} intensity", 0.0, 1e6),
+                 boolean(entry.get("shadows", True), f"{here} shadows"),
+                 text(entry.get("space", "world"), f"{here} space", LIGHT_SPACES))
+
+
+def _camera(data, where: _Where) -> CameraSpec:
+    camera = table(data, where("camera"), CAMERA_KEYS)
+    spec = CameraSpec(
+        view=check_view(text(camera.get("view", "front"), where("camera.view"))),
+        fov_y=number(camera.get("fov", 25.0), where("camera.fov"), 1.0, 170.0),
+        position=vec3(camera["position"], where("camera.position")) if "position" in camera else None,
+        target=vec3(camera["target"], where("camera.target")) if "target" in camera else None,
+    )
+    if spec.position is not None and spec.target is not None and spec.position == spec.target:
+        raise DermisError(f"{where('camera')}: position and target are the same point; the camera must look "
+                          "from somewhere else")
+    return spec
+
+
+def scene_file_settings(path: Path, confine=None) -> dict:
+    """Turn a scene file into the keyword arguments of :func:`load_scene`.
+
+    ``confine``: a folder every file the scene names must lie inside (see dermis.user_paths).
+    """
+    from .scene import MapRequest
+
+    path = Path(path)
+    data = read_toml(path)
+    base = path.parent
+    where = _Where(path)
+    table(data, str(path), TOP_KEYS)
+    settings: dict = {}
+    if "mesh" in data:
+        settings["mesh"] = file_path(data["mesh"], base, where("mesh"), confine)
+    if "uv_origin" in data:
+        settings["uv_origin"] = text(data["uv_origin"], where("uv_origin"), UV_ORIGINS)
+    if "units_per_meter" in data:
+        units = data["units_per_meter"]
+        if isinstance(units, (int, float)) and not isinstance(units, bool) and not units > 0:
+            raise DermisError(f"{where('units_per_meter')}: units per metre must be a positive number, got {_show(units)}")
+        settings["units_per_meter"] = number(units, where("units_per_meter"), 1e-6, 1e9)
+    if "double_sided" in data:
+        settings["double_sided"] = boolean(data["double_sided"], where("double_sided"))
+    if "environment" in data:
+        settings["environment"] = file_path(data["environment"], base, where("environment"), confine)
+    maps = []
+    for kind, entry in table(data.get("maps", {}), where("maps")).items():
+        here = where(f"maps.{kind[:40]}")
+        map_kind(kind, str(path))
+        entry = {"path": entry} if isinstance(entry, str) else table(entry, here, MAP_KEYS)
+        if "path" not in entry:
+            raise DermisError(f"{here}: a map needs a path")
+        space = text(entry["color_space"], f"{here} color_space", COLOR_SPACES) if "color_space" in entry else None
+        maps.append(MapRequest(kind, file_path(entry["path"], base, here, confine), space))
+    settings["maps"] = maps
+    if "camera" in data:
+        settings["camera"] = _camera(data["camera"], where)
+    if "lights" in data:
+        entries = data["lights"]
+        if not isinstance(entries, list) or not entries:
+            raise DermisError(f"{where('lights')}: expected one or more [[lights]] tables, "
+                              f"got {_type_name(entries)} {_show(entries)}")
+        if len(entries) > MAX_LIGHTS:
+            raise DermisError(f"{where('lights')}: {len(entries)} lights; dermis shades at most {MAX_LIGHTS}")
+        settings["lights"] = tuple(_light(e, f"{path} [[lights]] #{i + 1}") for i, e in enumerate(entries))
+    settings["params"] = table(data.get("params", {}), where("params"))
+    settings["techniques"] = {name: boolean(on, where(f"techniques.{name[:40]}"))
+                              for name, on in table(data.get("techniques", {}), where("techniques")).items()}
+    return settings
