@@ -15,7 +15,8 @@ from typing import Annotated, Optional
 import numpy as np
 import typer
 
-from .cli_common import err, guarded
+from .cli_common import err, guarded, notice
+from .user_paths import input_file, output_dir, output_file
 from .errors import DermisError
 
 bake_app = typer.Typer(no_args_is_help=True, help="Make the maps the skin shader needs (AO, masks, blurred normals, ...).")
@@ -26,7 +27,7 @@ SizeOpt = Annotated[int, typer.Option("--size", help="map size in texels (square
 RaysOpt = Annotated[int, typer.Option("--rays", help="rays per texel")]
 SeedOpt = Annotated[int, typer.Option("--seed", help="random seed; the same seed gives the same map")]
 UvOpt = Annotated[Optional[str], typer.Option("--uv-origin", help="top-left (glTF) or bottom-left (OBJ/OpenGL)")]
-UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre")]
+UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre; default: estimated from the head's size (and announced)")]
 
 
 def _check_range(name: str, value, lo, hi) -> None:
@@ -37,16 +38,26 @@ def _check_range(name: str, value, lo, hi) -> None:
 def _out_file(path: Path, suffixes=(".png",)) -> Path:
     if path.suffix.lower() not in suffixes:
         raise DermisError(f"{path}: write bakes as {' or '.join(suffixes)}")
-    if not path.parent.exists():
-        raise DermisError(f"{path}: the folder {path.parent} does not exist; create it first")
-    return path
+    return output_file(path, "bake output")
 
 
 def _out_dir(path: Path) -> Path:
-    if path.exists() and not path.is_dir():
-        raise DermisError(f"{path}: exists and is not a folder")
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    return output_dir(path, "output folder")
+
+
+def _units(units_per_meter: float | None, mesh, source) -> float:
+    """The given units, checked, or the head's estimated ones, announced."""
+    import math
+
+    if units_per_meter is not None:
+        if not (units_per_meter > 0 and math.isfinite(units_per_meter)):
+            raise DermisError(f"--units-per-meter {units_per_meter} must be a positive number")
+        return units_per_meter
+    from .scene.units import estimate_units_per_meter, units_notice
+
+    units = estimate_units_per_meter(mesh.positions)
+    notice(units_notice(str(source), units))
+    return units
 
 
 def _grey_png(path: Path, values: np.ndarray) -> None:
@@ -186,8 +197,9 @@ def ao_map(mesh_path: Path, uv_origin, size: int, rays: int, seed: int) -> np.nd
     return result
 
 
-def mask_maps(mesh_path: Path, uv_origin, units_per_meter: float, size: int, rays: int, seed: int) -> dict:
+def mask_maps(mesh_path: Path, uv_origin, units_per_meter: float | None, size: int, rays: int, seed: int) -> dict:
     mesh = _load_mesh(mesh_path, uv_origin)
+    units_per_meter = _units(units_per_meter, mesh, mesh_path)
     from .bake.cache import cached
     from .bake.masks import bake_masks
 
@@ -196,7 +208,16 @@ def mask_maps(mesh_path: Path, uv_origin, units_per_meter: float, size: int, ray
         stacked, _ = cached("masks", params, [mesh.positions, mesh.uvs, mesh.indices], lambda: np.stack(
             [m for _, m in sorted(bake_masks(mesh, units_per_meter, size=size, rays=rays, seed=seed,
                                              progress=progress).items())]))
-    return dict(zip(("ear-mask", "nose-mask"), stacked))
+    from .bake.masks import EMPTY_MASK, empty_mask_notice
+
+    masks = dict(zip(("ear-mask", "nose-mask"), stacked))
+    empty = [kind for kind, mask in masks.items() if not mask.max() >= EMPTY_MASK]
+    if len(empty) == len(masks):
+        raise DermisError(f"{mesh_path}: both masks came out empty at {units_per_meter:.4g} units per metre; "
+                          "check --units-per-meter, and that the head is +Y up facing +Z")
+    for kind in empty:
+        notice(empty_mask_notice(kind, units_per_meter))
+    return {kind: mask for kind, mask in masks.items() if kind not in empty}
 
 
 @bake_app.command("ao")
@@ -229,7 +250,7 @@ def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], o
     with _progress(f"thickness {size}x{size}") as progress:
         units, _ = cached("thickness", params, [m.positions, m.uvs, m.indices],
                           lambda: bake_thickness(m, size=size, rays=rays, seed=seed, progress=progress))
-    millimetres = units / (units_per_meter or 1.0) * 1000.0
+    millimetres = units / _units(units_per_meter, m, mesh) * 1000.0
     if out.suffix.lower() == ".exr":
         write_exr(out, millimetres[..., None].astype(np.float32), half=False)
     else:
@@ -246,7 +267,7 @@ def masks_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs (+Y up, f
     _check_range("--size", size, 16, 8192)
     start = time.perf_counter()
     out_dir = _out_dir(out_dir)
-    for kind, mask in mask_maps(mesh, uv_origin, units_per_meter or 1.0, size, rays, seed).items():
+    for kind, mask in mask_maps(mesh, uv_origin, units_per_meter, size, rays, seed).items():
         _grey_png(out_dir / f"{kind}.png", mask)
     _done("ear and nose masks in", out_dir, start)
 
@@ -289,10 +310,10 @@ def scene_cmd(
     _check_range("--rays", rays, 1, 4096)
     if uv_origin is not None:
         check_uv_origin(uv_origin)
-    if units_per_meter is not None and not units_per_meter > 0:
-        raise DermisError(f"--units-per-meter {units_per_meter} must be positive")
-    if not mesh.is_file():
-        raise DermisError(f"{mesh}: mesh file not found")
+    if units_per_meter is not None:
+        _units(units_per_meter, None, mesh)
+    input_file(mesh, "mesh file")
+    out_dir = _out_dir(out_dir)
     loaded = {}
     for text in maps or []:
         request = MapRequest.parse(text)
@@ -306,8 +327,10 @@ def scene_cmd(
             task = bar.add_task(label, total=1.0)
             return lambda fraction: bar.update(task, completed=min(max(fraction, 0.0), 1.0))
 
-        result = bake_scene(mesh, out_dir, loaded, uv_origin=uv_origin, units_per_meter=units_per_meter or 1.0,
+        result = bake_scene(mesh, out_dir, loaded, uv_origin=uv_origin, units_per_meter=units_per_meter,
                             size=size, rays=rays, seed=seed, environment=environment, progress=tick)
+    for line in result.notices:
+        notice(line)
     for label, seconds in result.timings.items():
         err.print(f"  {label}: {seconds:.1f} s")
     _done("scene", result.scene_file, start)

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -41,6 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DermisError
+from ..native_output import quiet_native_output
+from ..user_paths import input_file, kind_of, read_capped
 
 FACE_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
 IMAGE_SUFFIXES = (".hdr", ".exr")
@@ -151,8 +154,7 @@ def read_environment_image(path) -> np.ndarray:
     suffix = path.suffix.lower()
     if suffix not in IMAGE_SUFFIXES:
         raise DermisError(f"{path}: an environment image must be an equirectangular .hdr or .exr, not '{suffix or path.name}'")
-    if not path.is_file():
-        raise DermisError(f"{path}: environment image not found")
+    input_file(path, "environment image")
     if suffix == ".exr":
         from ..images import read_exr
 
@@ -176,19 +178,36 @@ def read_environment_image(path) -> np.ndarray:
     return np.ascontiguousarray(np.maximum(data, 0.0))
 
 
+_HDR_RESOLUTION = re.compile(rb"^[-+][YX] +(\d{1,12}) +[-+][YX] +(\d{1,12})[ \t]*\r?$", re.MULTILINE)
+
+
+def _check_hdr_header(path: Path) -> None:
+    """A Radiance file's resolution line, checked against dermis' pixel limit before OpenCV decodes it."""
+    from ..images import check_image_header
+
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    match = _HDR_RESOLUTION.search(head)
+    if not head.startswith(b"#?") or match is None:
+        raise DermisError(f"{path}: not a readable Radiance .hdr image (no '#?' signature or resolution line)")
+    check_image_header((int(match.group(2)), int(match.group(1))), path)
+
+
 def _read_hdr(path: Path) -> np.ndarray:
     try:
         import cv2
     except ImportError:
         raise DermisError(f"{path}: reading .hdr images needs OpenCV: pip install opencv-python-headless") from None
+    _check_hdr_header(path)
     logging = getattr(getattr(cv2, "utils", None), "logging", None)
     level = logging.getLogLevel() if logging is not None else None
     try:
         if logging is not None:  # keep OpenCV's own warning off stderr: our message says it
             logging.setLogLevel(logging.LOG_LEVEL_SILENT)
-        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    except cv2.error as exc:
-        raise DermisError(f"{path}: not a readable Radiance .hdr image ({' '.join(str(exc).split())})") from None
+        with quiet_native_output():
+            image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    except Exception as exc:  # cv2.error, and whatever a decoder of untrusted bytes raises
+        raise DermisError(f"{path}: not a readable Radiance .hdr image ({' '.join(str(exc).split())[:160]})") from None
     finally:
         if logging is not None:
             logging.setLogLevel(level)
@@ -451,7 +470,7 @@ def save_environment(cubes: EnvironmentCubes, out_dir) -> Path:
 def _read_cube(path: Path, size: int) -> np.ndarray:
     from ..images import read_exr
 
-    if not path.is_file():
+    if kind_of(path, "environment cube") != "file":
         raise DermisError(f"{path}: missing from the environment folder; bake it again")
     data = read_exr(path)
     if data.shape[:2] != (6 * size, size) or data.shape[2] < 3:
@@ -463,28 +482,61 @@ def _read_cube(path: Path, size: int) -> np.ndarray:
     return faces
 
 
-def _load_folder(folder: Path) -> EnvironmentCubes:
-    meta_path = folder / "environment.json"
-    if not meta_path.is_file():
-        raise DermisError(f"{folder}: not a baked environment folder (no environment.json); "
-                          "bake one with `dermis bake environment` or give an .hdr/.exr")
+MAX_CUBE_SIZE = 4096  # texels on a cube face's side
+MAX_SH9 = 1e6  # irradiance coefficients of real environments are far below this
+
+
+def _size(value, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_CUBE_SIZE:
+        raise ValueError(f"{name} must be a whole number of texels in [1, {MAX_CUBE_SIZE}], got {value!r:.40}")
+    return value
+
+
+def _read_meta(meta_path: Path) -> dict:
+    """environment.json, every field checked (types, finite values, sizes a cube map can have)."""
     try:
-        meta = json.loads(meta_path.read_text())
+        meta = json.loads(read_capped(meta_path, 1 << 16, "environment description"),
+                          parse_constant=lambda name: float("nan"))  # Infinity/NaN are not JSON: refused below
+        if not isinstance(meta, dict):
+            raise ValueError("it is not a JSON object")
         if meta.get("format") != FOLDER_FORMAT:
-            raise ValueError(f"format is {meta.get('format')!r}, not {FOLDER_FORMAT!r}")
-        if int(meta.get("version", 0)) > FOLDER_VERSION:
-            raise ValueError(f"version {meta['version']} is newer than this dermis reads ({FOLDER_VERSION})")
-        irradiance_size = int(meta["irradiance_size"])
-        sizes = [int(s) for s in meta["radiance_sizes"]]
-        sh9 = np.asarray(meta["sh9"], np.float64)
-        if sh9.shape != (9, 3) or not sizes or any(s < 1 for s in sizes + [irradiance_size]):
-            raise ValueError("bad sizes or SH9 coefficients")
+            raise ValueError(f"format is {meta.get('format')!r:.40}, not {FOLDER_FORMAT!r}")
+        version = meta.get("version", 0)
+        if isinstance(version, bool) or not isinstance(version, int) or version > FOLDER_VERSION:
+            raise ValueError(f"version {version!r:.40} is not one this dermis reads (up to {FOLDER_VERSION})")
+        irradiance_size = _size(meta.get("irradiance_size"), "irradiance_size")
+        sizes = meta.get("radiance_sizes")
+        if not isinstance(sizes, list) or not 1 <= len(sizes) <= 16:
+            raise ValueError("radiance_sizes must be a list of 1 to 16 sizes")
+        sizes = [_size(v, "radiance_sizes") for v in sizes]
         if any(b != max(1, a // 2) for a, b in zip(sizes, sizes[1:])):
             raise ValueError(f"radiance sizes {sizes} do not halve level by level")
-    except (ValueError, KeyError, TypeError, AttributeError) as exc:  # json.JSONDecodeError is a ValueError
-        raise DermisError(f"{meta_path}: not a valid environment description ({exc}); bake it again") from None
-    except OSError as exc:
-        raise DermisError(f"{meta_path}: cannot read it ({exc.strerror})") from None
+        sh9 = meta.get("sh9")
+        if (not isinstance(sh9, list) or len(sh9) != 9
+                or not all(isinstance(row, list) and len(row) == 3 for row in sh9)
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for row in sh9 for v in row)):
+            raise ValueError("sh9 must be nine [r, g, b] rows of numbers")
+        sh9 = np.asarray(sh9, np.float64)
+        if not np.isfinite(sh9).all() or np.abs(sh9).max() > MAX_SH9:
+            raise ValueError(f"sh9 holds NaN, infinite or absurd values (beyond {MAX_SH9:g})")
+        if not isinstance(meta.get("prefiltered", True), bool):
+            raise ValueError("prefiltered must be true or false")
+        if not isinstance(meta.get("source", ""), str):
+            raise ValueError("source must be text")
+    except (ValueError, OverflowError, RecursionError) as exc:  # json.JSONDecodeError is a ValueError
+        raise DermisError(f"{meta_path}: not a valid environment description ({' '.join(str(exc).split())[:160]}); "
+                          "bake it again") from None
+    meta.update(irradiance_size=irradiance_size, radiance_sizes=sizes, sh9=sh9)
+    return meta
+
+
+def _load_folder(folder: Path) -> EnvironmentCubes:
+    meta_path = folder / "environment.json"
+    if kind_of(meta_path, "environment description") != "file":
+        raise DermisError(f"{folder}: not a baked environment folder (no environment.json); "
+                          "bake one with `dermis bake environment` or give an .hdr/.exr")
+    meta = _read_meta(meta_path)
+    irradiance_size, sizes, sh9 = meta["irradiance_size"], meta["radiance_sizes"], meta["sh9"]
     irradiance = _read_cube(folder / "irradiance.exr", irradiance_size)
     levels = tuple(_read_cube(folder / f"radiance_{k}.exr", size) for k, size in enumerate(sizes))
     prefiltered = bool(meta.get("prefiltered", len(levels) > 1))
@@ -494,9 +546,10 @@ def _load_folder(folder: Path) -> EnvironmentCubes:
 def load_environment(path, cube_size: int = 128, irradiance_size: int = 32) -> EnvironmentCubes:
     """A baked environment folder, or an equirectangular ``.hdr``/``.exr`` (baked here with these sizes)."""
     path = Path(path)
-    if path.is_dir():
+    found = kind_of(path, "environment")
+    if found == "dir":
         return _load_folder(path)
-    if path.suffix.lower() in IMAGE_SUFFIXES and path.is_file():
+    if path.suffix.lower() in IMAGE_SUFFIXES and found == "file":
         # baked once per image content and sizes, then read from the cache (bake/cache.py)
         from .cache import cache_dir, cache_key
 
@@ -514,6 +567,6 @@ def load_environment(path, cube_size: int = 128, irradiance_size: int = 32) -> E
         return cubes
     if path.suffix.lower() in IMAGE_SUFFIXES:
         return environment_from_image(path, cube_size, irradiance_size)  # raises the missing-file error
-    if not path.exists():
+    if found == "missing":
         raise DermisError(f"{path}: environment not found (give a baked environment folder or an .hdr/.exr image)")
     raise DermisError(f"{path}: not an environment; give a baked environment folder or an equirectangular .hdr/.exr")

@@ -159,3 +159,12 @@ def bake_masks(
         image = dilate(np.clip(image, 0.0, 1.0).astype(np.float32), surface.mask, MASK_DILATION)
         result[name] = image
     return result
+
+
+EMPTY_MASK = 1.0 / 255.0  # a mask no texel of which reaches one 8-bit level holds nothing
+
+
+def empty_mask_notice(kind: str, units_per_meter: float) -> str:
+    return (f"the {kind} came out empty (no part of the mesh is thin and placed like {'an ear' if kind == 'ear-mask' else 'a nose'} "
+            f"at {units_per_meter:.4g} units per metre); check --units-per-meter, and that the head is +Y up facing +Z; "
+            "the mask is not written")

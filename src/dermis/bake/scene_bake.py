@@ -15,6 +15,7 @@ Results are cached by content hash, so a second run is instant.
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from dataclasses import dataclass, field
@@ -32,6 +33,7 @@ class SceneBake:
     out_dir: Path
     scene_file: Path
     timings: dict[str, float] = field(default_factory=dict)
+    notices: list[str] = field(default_factory=list)  # what the user must hear (estimated units, empty masks)
 
 
 def _rgb8(image: MapImage) -> np.ndarray:
@@ -49,11 +51,20 @@ def _toml_path(path: Path, base: Path) -> str:
     return Path(os.path.relpath(Path(path).resolve(), base.resolve())).as_posix()
 
 
+def _toml_str(text: str) -> str:
+    """A quoted TOML basic string (JSON's escapes are TOML's), whatever the path holds."""
+    return json.dumps(text)
+
+
 def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_origin: str | None,
-               units_per_meter: float, size: int = 1024, rays: int = 64, seed: int = 0,
+               units_per_meter: float | None, size: int = 1024, rays: int = 64, seed: int = 0,
                environment: Path | None = None, progress: Callable[[str], Callable[[float], None]] | None = None,
                ) -> SceneBake:
-    """Run every bake; ``maps`` are the artist's maps by kind (loaded, with colour spaces)."""
+    """Run every bake; ``maps`` are the artist's maps by kind (loaded, with colour spaces).
+
+    ``units_per_meter`` None: estimated from the head (scene.units), written into the scene file, and
+    announced in the result's notices, as is a mask that comes out empty (it is then not written).
+    """
     from ..scene.loaders import load_mesh
     from .ao import bake_ao
     from .cache import cached
@@ -64,9 +75,14 @@ def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    mesh, embedded = load_mesh(mesh_path, uv_origin)
-    maps = {**embedded, **maps}
     result = SceneBake(out_dir, out_dir / "scene.toml")
+    mesh, embedded = load_mesh(mesh_path, uv_origin, result.notices)
+    maps = {**embedded, **maps}
+    if units_per_meter is None:
+        from ..scene.units import estimate_units_per_meter, units_notice
+
+        units_per_meter = estimate_units_per_meter(mesh.positions)
+        result.notices.append(units_notice(str(mesh_path), units_per_meter))
     geometry = [mesh.positions, mesh.uvs, mesh.indices]
     written: dict[str, tuple[str, str]] = {}  # kind -> (path in the toml, colour space)
     tick = progress or (lambda label: (lambda fraction: None))
@@ -125,7 +141,12 @@ def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_
         "masks", {"size": size, "rays": max(rays // 4, 8), "seed": seed, "units": units_per_meter}, geometry,
         lambda: np.stack([m for _, m in sorted(bake_masks(mesh, units_per_meter, size=size, rays=max(rays // 4, 8),
                                                            seed=seed, progress=tick("ear and nose masks")).items())])))
+    from .masks import EMPTY_MASK, empty_mask_notice
+
     for kind, mask in zip(("ear-mask", "nose-mask"), masks):
+        if not mask.max() >= EMPTY_MASK:
+            result.notices.append(empty_mask_notice(kind, units_per_meter))
+            continue
         write_png(out_dir / f"{kind}.png", _grey8(mask))
         written[kind] = (f"{kind}.png", "linear")
     if "perspiration" not in maps:
@@ -143,13 +164,13 @@ def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_
 
     lines = [
         "# Made by `dermis bake scene`; render it with `dermis render` on this file.",
-        f'mesh = "{_toml_path(mesh_path, out_dir)}"',
+        f'mesh = {_toml_str(_toml_path(mesh_path, out_dir))}',
         f'uv_origin = "{uv_origin or ("bottom-left" if Path(mesh_path).suffix.lower() == ".obj" else "top-left")}"',
         f"units_per_meter = {units_per_meter:g}",
         env_line.rstrip(),
         "",
         "[maps]",
-        *[f'{kind} = {{ path = "{path}", color_space = "{space}" }}' for kind, (path, space) in sorted(written.items())],
+        *[f'{kind} = {{ path = {_toml_str(path)}, color_space = "{space}" }}' for kind, (path, space) in sorted(written.items())],
         "",
         *(["[techniques]", "bump = false  # the height map's bump is baked into normal.png", ""] if "height" in maps else []),
     ]
