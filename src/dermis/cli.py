@@ -12,7 +12,7 @@ import typer
 
 from .cli_bake import bake_app
 from .cli_bench import bench
-from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SamplesOpt, SceneArg,
+from .cli_common import (ConfineOpt, OneLineUsageErrors, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SamplesOpt, SceneArg,
                          SetOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err, guarded, out, parse_size,
                          scene_from_flags)
 from .cli_reference import compare, reference
@@ -20,6 +20,7 @@ from .cli_view import view
 from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES
 
 app = typer.Typer(
+    cls=OneLineUsageErrors,
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,

@@ -53,6 +53,33 @@ def guarded(fn):
     return wrapper
 
 
+class OneLineUsageErrors(typer.core.TyperGroup):
+    """The command group whose usage mistakes (a value that is not a number, an unknown option, a missing
+    argument) are one ``error:`` line and exit 2, as every other mistake, instead of typer's boxed panel."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        from typer._click import exceptions as click_errors
+
+        try:
+            result = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click_errors.ClickException as exc:
+            if not standalone_mode:
+                raise
+            if type(exc).__name__ == "NoArgsIsHelpError":  # typer has printed the help already
+                raise SystemExit(exc.exit_code) from None
+            context = getattr(exc, "ctx", None)
+            where = context.command_path if context is not None else "dermis"
+            fail(f"{exc.format_message()} (see `{where} --help`)")
+            raise SystemExit(EXIT_USER_ERROR) from None
+        except typer.Abort:
+            if not standalone_mode:
+                raise
+            raise SystemExit(130) from None
+        if standalone_mode:
+            raise SystemExit(result if isinstance(result, int) else 0)
+        return result
+
+
 def parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
