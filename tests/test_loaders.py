@@ -136,7 +136,7 @@ def test_truncated_and_corrupt_glb(tmp_path, lps_paths):
     corrupt = tmp_path / "corrupt.glb"
     corrupt.write_bytes(b"glTF" + bytes(range(256)) * 8)
     for path in (truncated, corrupt):
-        with pytest.raises(DermisError, match="cannot read|no triangle mesh") as info:
+        with pytest.raises(DermisError, match="cannot read|no triangle mesh|truncated or corrupt") as info:
             load_mesh(path)
         assert str(path) in str(info.value)
 

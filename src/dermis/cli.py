@@ -13,7 +13,7 @@ import typer
 from .cli_bake import bake_app
 from .cli_bench import bench
 from .cli_common import (ConfineOpt, OneLineUsageErrors, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SamplesOpt, SceneArg,
-                         SetOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err, guarded, out, parse_size,
+                         SetOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err, guarded, notice, out, parse_size,
                          scene_from_flags)
 from .cli_reference import compare, reference
 from .cli_view import view
@@ -50,7 +50,7 @@ def render(
     confine: ConfineOpt = None,
 ):
     """Render a scene (or the default head) to a PNG or EXR file."""
-    from .output import check_output_path, output_encoding, write_image
+    from .output import check_frame, check_output_path, output_encoding, write_image
     from .params import check_layer
     from .render.renderer import Renderer, check_pipeline, check_ts_size
 
@@ -65,7 +65,10 @@ def render(
     scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
                              environment, confine)
     with Renderer(scene, size=dims, samples=samples) as renderer:
+        for line in renderer.notices:
+            notice(line)
         image = renderer.render(layer=layer, encoding=output_encoding(out_path), pipeline=pipeline, ts_size=ts_size)
+    check_frame(image, f"the render of {scene.source}")
     write_image(out_path, image)
     err.print(f"wrote {out_path} ({image.shape[1]}x{image.shape[0]}, {scene.source}, {time.perf_counter() - start:.2f} s)", soft_wrap=True)
 

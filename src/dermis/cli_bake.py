@@ -23,8 +23,9 @@ bake_app = typer.Typer(no_args_is_help=True, help="Make the maps the skin shader
 
 OutOpt = Annotated[Path, typer.Option("--out", "-o", help="output image (.png, or .exr for float data)")]
 OutDirOpt = Annotated[Path, typer.Option("--out-dir", help="output folder (created if missing)")]
-SizeOpt = Annotated[int, typer.Option("--size", help="map size in texels (square)")]
-RaysOpt = Annotated[int, typer.Option("--rays", help="rays per texel")]
+# the ranges live in the option types, so every bake checks them the same way (a usage error line)
+SizeOpt = Annotated[int, typer.Option("--size", min=16, max=8192, help="map size in texels (square), 16-8192")]
+RaysOpt = Annotated[int, typer.Option("--rays", min=1, max=4096, help="rays per texel, 1-4096")]
 SeedOpt = Annotated[int, typer.Option("--seed", help="random seed; the same seed gives the same map")]
 UvOpt = Annotated[Optional[str], typer.Option("--uv-origin", help="top-left (glTF) or bottom-left (OBJ/OpenGL)")]
 UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre; default: estimated from the head's size (and announced)")]
@@ -178,7 +179,6 @@ def perspiration_cmd(out: OutOpt, size: SizeOpt = 512, seed: SeedOpt = 0):
     from .bake.perspiration import perspiration_map
 
     _out_file(out)
-    _check_range("--size", size, 16, 8192)
     start = time.perf_counter()
     _grey_png(out, perspiration_map(size, seed))
     _done("perspiration map", out, start)
@@ -226,8 +226,6 @@ def ao_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: Out
            rays: RaysOpt = 64, seed: SeedOpt = 0, uv_origin: UvOpt = None):
     """Ambient occlusion per texel in UV space (1 = unoccluded), by ray casting with Embree."""
     _out_file(out)
-    _check_range("--size", size, 16, 8192)
-    _check_range("--rays", rays, 1, 4096)
     start = time.perf_counter()
     _grey_png(out, ao_map(mesh, uv_origin, size, rays, seed))
     _done("AO map", out, start)
@@ -243,7 +241,6 @@ def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], o
     from .images import write_exr
 
     _out_file(out, (".png", ".exr"))
-    _check_range("--size", size, 16, 8192)
     start = time.perf_counter()
     m = _load_mesh(mesh, uv_origin)
     params = {"size": size, "rays": rays, "seed": seed, "uv": uv_origin}
@@ -264,7 +261,6 @@ def masks_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs (+Y up, f
               size: SizeOpt = 1024, rays: RaysOpt = 16, seed: SeedOpt = 0, uv_origin: UvOpt = None,
               units_per_meter: UnitsOpt = None):
     """Ear and nose translucency masks (ear-mask.png, nose-mask.png) from thickness and shape."""
-    _check_range("--size", size, 16, 8192)
     start = time.perf_counter()
     out_dir = _out_dir(out_dir)
     for kind, mask in mask_maps(mesh, uv_origin, units_per_meter, size, rays, seed).items():
@@ -306,8 +302,6 @@ def scene_cmd(
     from .scene.maps import load_map
     from .scene.scene import MapRequest
 
-    _check_range("--size", size, 16, 8192)
-    _check_range("--rays", rays, 1, 4096)
     if uv_origin is not None:
         check_uv_origin(uv_origin)
     if units_per_meter is not None:

@@ -91,8 +91,10 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def check_samples(samples: int) -> int:
-    if not 0 <= samples <= 16:
-        raise DermisError(f"--samples {samples} is out of range [0, 16]")
+    from .render.renderer import SAMPLE_COUNTS
+
+    if samples not in SAMPLE_COUNTS:
+        raise DermisError(f"--samples {samples}: give one of {', '.join(map(str, SAMPLE_COUNTS))} (0 = no MSAA)")
     return samples
 
 

@@ -7,8 +7,23 @@ exception is a bug in dermis and keeps its traceback.
 """
 
 
+MAX_MESSAGE = 400  # characters: a message is read at a glance; a 5,000-character path is cut in its middle
+
+
+def _one_line(message: str) -> str:
+    text = " ".join(str(message).split())
+    if len(text) <= MAX_MESSAGE:
+        return text
+    keep = (MAX_MESSAGE - 3) // 2
+    return text[:keep] + "..." + text[-keep:]
+
+
 class DermisError(Exception):
-    """A user-facing error: ``str(err)`` is a complete, one-line explanation."""
+    """A user-facing error: ``str(err)`` is a complete, one-line explanation (folded onto one line and
+    cut to ``MAX_MESSAGE`` characters here, whatever the caller passed: paths and values are the user's)."""
+
+    def __init__(self, message: str = "", *args):
+        super().__init__(_one_line(message), *args)
 
 
 class ShaderError(DermisError):

@@ -29,6 +29,21 @@ def check_output_path(path: str | Path) -> Path:
     return output_file(path, "output image")
 
 
+def check_frame(image, what: str = "the frame") -> None:
+    """Refuse to deliver a frame that shows nothing: no pixel covered by the mesh (the camera looks away
+    or sits inside the head), or pixels that are not finite numbers."""
+    import numpy as np
+
+    data = np.asarray(image)
+    if data.dtype.kind == "f" and not np.isfinite(data).all():
+        bad = int((~np.isfinite(data)).any(axis=-1).sum())
+        raise DermisError(f"{what} has {bad} pixels that are NaN or infinite; the scene's values are out of "
+                          "what float32 shading can hold (check the lights, camera and mesh scale)")
+    if data.ndim == 3 and data.shape[2] == 4 and not data[..., 3].max() > 0:
+        raise DermisError(f"{what} shows nothing of the mesh: the camera looks away from it or sits inside it; "
+                          "check [camera] position and target (or use --view)")
+
+
 def write_image(path: str | Path, image) -> None:
     """Write a frame from ``Renderer.render`` (encoding matching the suffix), atomically.
 

@@ -246,7 +246,8 @@ def validate(name: str, value) -> float | tuple[float, float, float]:
     for v in values:
         if not math.isfinite(v) or not (p.min <= v <= p.max):
             units = f" {p.units}" if p.units else ""
-            raise ParamError(f"parameter '{name}' = {v:g} is out of range [{p.min:g}, {p.max:g}]{units}")
+            shown = f"{v:g}" if not math.isfinite(v) or float(f"{v:g}") == v else repr(v)  # 1 + 1e-9 is not "1"
+            raise ParamError(f"parameter '{name}' = {shown} is out of range [{p.min:g}, {p.max:g}]{units}")
     return values if p.kind == "color" else values[0]
 
 

@@ -48,6 +48,9 @@ TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's loo
 FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post_blur.frag", "post_output.frag"})
 
 
+SAMPLE_COUNTS = (0, 1, 2, 4, 8, 16)  # MSAA sample counts GL drivers take
+
+
 def check_size(size) -> tuple[int, int]:
     w, h = (int(s) for s in size)
     if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
@@ -148,7 +151,13 @@ class Renderer:
                  environment: EnvironmentCubes | None = None, shadow_size: int = 1024):
         self.scene = scene
         self.ctx = ctx or shared_context()
-        self.samples = max(0, min(int(samples), self.ctx.max_samples))
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples not in SAMPLE_COUNTS:
+            raise DermisError(f"samples {samples!r:.20}: give one of {', '.join(map(str, SAMPLE_COUNTS))} (0 = no MSAA)")
+        self.samples = min(samples, self.ctx.max_samples)
+        self.notices: list[str] = []  # what the caller should tell the user (a clamped sample count)
+        if self.samples < samples:
+            self.notices.append(f"{samples}x MSAA asked for; this OpenGL ({renderer_name(self.ctx)}) gives at most "
+                                f"{self.ctx.max_samples}x, used instead")
         self.anisotropy = anisotropy if anisotropy is not None else default_anisotropy(renderer_name(self.ctx))
         self.size = check_size(size)
         self._programs: dict = {}

@@ -96,6 +96,9 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
 
 
 def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.ndarray:
+    if not (half_w > 0 and half_h > 0 and far > near):
+        raise DermisError(f"an orthographic view of {half_w:g} x {half_h:g} from {near:g} to {far:g} is empty; "
+                          "the mesh has no extent")
     return np.array([[1.0 / half_w, 0.0, 0.0, 0.0], [0.0, 1.0 / half_h, 0.0, 0.0],
                      [0.0, 0.0, -2.0 / (far - near), -(far + near) / (far - near)], [0.0, 0.0, 0.0, 1.0]])
 
@@ -123,7 +126,7 @@ def frame_box(spec: CameraSpec, lo: np.ndarray, hi: np.ndarray, aspect: float) -
         need = np.maximum(np.abs(corners @ right) / tx, np.abs(corners @ up) / ty) * spec.margin + along
         position = target + back * float(need.max())
     distance = norm3(position - target)
-    if not distance > 0:
+    if not distance > 1e-6 * radius:
         raise DermisError("the camera sits on its target (the head's centre); give a position away from it")
     near = max(distance - 2.0 * radius, distance * 0.02)
     return Camera(position, target, up, spec.fov_y, near, distance + 2.0 * radius)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import DermisError
 from ..native_output import quiet_native_output
-from ..user_paths import confined, input_file
+from ..user_paths import confined, input_file, kind_of
 from .maps import MapImage
 from .mesh import Mesh, validate_arrays, validate_float32_geometry
 from .tangents import compute_tangents
@@ -67,48 +67,108 @@ def _check_obj_text(path: Path) -> None:
         raise DermisError(f"{path}: line {line} has a face index 0 (OBJ indices start at 1); the file is corrupt")
 
 
+GLB_MAGIC, GLB_JSON, GLB_BIN = b"glTF", 0x4E4F534A, 0x004E4942
+
+
+def _gltf_document(path: Path) -> tuple[dict, bytes | None]:
+    """A glTF's JSON (and a .glb's binary chunk), checked: UTF-8, a JSON object, chunks within the file."""
+    raw = path.read_bytes()
+    blob = None
+    if path.suffix.lower() == ".glb":
+        if len(raw) < 20 or raw[:4] != GLB_MAGIC:
+            raise DermisError(f"{path}: not a binary glTF (no 'glTF' header); it may be truncated or corrupt")
+        length, kind = struct.unpack_from("<II", raw, 12)
+        if kind != GLB_JSON or 20 + length > len(raw):
+            raise DermisError(f"{path}: the glb's JSON chunk is missing or runs past the file; it is truncated or corrupt")
+        text, rest = raw[20: 20 + length], raw[20 + length:]
+        if len(rest) >= 8:
+            blob_length, blob_kind = struct.unpack_from("<II", rest, 0)
+            if blob_kind == GLB_BIN:
+                blob = rest[8: 8 + blob_length]
+    else:
+        text = raw
+    try:
+        document = json.loads(text.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise DermisError(f"{path}: the glTF's JSON is not UTF-8 text; the file is corrupt") from None
+    except (ValueError, RecursionError) as exc:
+        raise DermisError(f"{path}: the glTF's JSON is not valid ({' '.join(str(exc).split())[:120]}); "
+                          "the file is truncated or corrupt") from None
+    if not isinstance(document, dict):
+        raise DermisError(f"{path}: the glTF's JSON is not an object; the file is corrupt")
+    return document, blob
+
+
+def _with_default_material(path: Path, document: dict, blob: bytes | None) -> bytes | None:
+    """The file again, with glTF's default material given to primitives that have UVs but no material
+    (the spec's default; trimesh drops the UVs of such primitives). None: nothing to change."""
+    changed = False
+    materials = document.get("materials")
+    for mesh in document.get("meshes", []) if isinstance(document.get("meshes"), list) else []:
+        for primitive in mesh.get("primitives", []) if isinstance(mesh, dict) else []:
+            if (isinstance(primitive, dict) and "material" not in primitive
+                    and "TEXCOORD_0" in (primitive.get("attributes") or {})):
+                if not isinstance(materials, list):
+                    materials = document["materials"] = []
+                if not changed:
+                    materials.append({"name": "default"})
+                primitive["material"] = len(materials) - 1
+                changed = True
+    if not changed:
+        return None
+    text = json.dumps(document).encode("utf-8")
+    if path.suffix.lower() != ".glb":
+        return text
+    text += b" " * (-len(text) % 4)
+    chunks = struct.pack("<II", len(text), GLB_JSON) + text
+    if blob is not None:
+        blob += b"\0" * (-len(blob) % 4)
+        chunks += struct.pack("<II", len(blob), GLB_BIN) + blob
+    return GLB_MAGIC + struct.pack("<II", 2, 12 + len(chunks)) + chunks
+
+
 def referenced_files(path: Path) -> list[Path]:
     """The other files a mesh file names: a glTF's buffers and images, an OBJ's material libraries and
-    their texture maps (data: URIs excluded). Unreadable structure gives an empty list (the loader then
-    says what is wrong with the file)."""
+    their texture maps (data: URIs excluded)."""
     suffix = path.suffix.lower()
     found: list[Path] = []
-    try:
-        if suffix in (".gltf", ".glb"):
-            raw = path.read_bytes()
-            if suffix == ".glb":
-                if len(raw) < 20 or raw[:4] != b"glTF":
-                    return []
-                length, kind = struct.unpack_from("<II", raw, 12)
-                raw = raw[20: 20 + length] if kind == 0x4E4F534A else b""
-            gltf = json.loads(raw)
-            for group in ("buffers", "images"):
-                for item in gltf.get(group, []) if isinstance(gltf, dict) else []:
-                    uri = item.get("uri") if isinstance(item, dict) else None
-                    if isinstance(uri, str) and not uri.startswith("data:"):
-                        found.append(path.parent / unquote(uri))
-        elif suffix == ".obj":
-            for line in path.read_text(errors="replace").splitlines():
-                if line.startswith("mtllib"):
-                    for name in line.split()[1:]:
-                        mtl = path.parent / name
-                        found.append(mtl)
-                        if mtl.is_file():
-                            for entry in mtl.read_text(errors="replace").splitlines():
-                                parts = entry.split()
-                                if parts and parts[0].lower().startswith(("map_", "bump", "disp", "norm")):
-                                    found.append(mtl.parent / parts[-1])
-    except (OSError, ValueError, RecursionError, struct.error, AttributeError):
-        return found
+    if suffix in (".gltf", ".glb"):
+        document, _ = _gltf_document(path)
+        for group in ("buffers", "images"):
+            items = document.get(group)
+            for item in items if isinstance(items, list) else []:
+                uri = item.get("uri") if isinstance(item, dict) else None
+                if isinstance(uri, str) and not uri.startswith("data:"):
+                    found.append(path.parent / unquote(uri))
+    elif suffix == ".obj":
+        for line in path.read_text(errors="replace").splitlines():
+            if line.startswith("mtllib"):
+                for name in line.split()[1:]:
+                    mtl = path.parent / name
+                    found.append(mtl)
+                    if kind_of(mtl, "material library") == "file":
+                        for entry in mtl.read_text(errors="replace").splitlines():
+                            parts = entry.split()
+                            if parts and parts[0].lower().startswith(("map_", "bump", "disp", "norm")):
+                                found.append(mtl.parent / parts[-1])
     return found
 
 
 def _load_trimesh_scene(path: Path):
+    import io
+
     import trimesh
 
+    patched = None
+    if path.suffix.lower() in (".gltf", ".glb"):
+        patched = _with_default_material(path, *_gltf_document(path))
     try:
         with quiet_native_output():
-            loaded = trimesh.load(str(path), process=False)
+            if patched is None:
+                loaded = trimesh.load(str(path), process=False)
+            else:
+                loaded = trimesh.load(io.BytesIO(patched), file_type=path.suffix.lower()[1:], process=False,
+                                      resolver=trimesh.resolvers.FilePathResolver(str(path)))
             parts = []
             if isinstance(loaded, trimesh.Trimesh):
                 parts = [(loaded, np.identity(4))]
@@ -124,6 +184,20 @@ def _load_trimesh_scene(path: Path):
     if not parts:
         raise DermisError(f"{path}: the file holds no triangle mesh; export the head as a mesh with UVs")
     return parts
+
+
+MAX_UV = 1e6  # texture coordinates: a scan's lie in [0, 1]; tiling rarely passes a few hundred
+
+
+def _drop_degenerate_triangles(positions, indices, path: Path, notices: list[str]):
+    """Triangles without area in float32 (repeated or collinear corners) cover nothing and give the
+    visibility buffer's barycentric rebuild nothing to divide by: dropped, as engines do, with a notice."""
+    p32 = positions.astype(np.float32).astype(np.float64)
+    tri = p32[indices]
+    keep = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1) > 0
+    if not keep.all():
+        notices.append(f"{path}: {int((~keep).sum())} of {len(indices)} triangles have no area and are left out")
+    return indices[keep]
 
 
 def _node_transform(transform: np.ndarray, path: Path) -> np.ndarray:
@@ -227,12 +301,21 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
 
     positions = np.concatenate(positions)
     indices = np.concatenate(indices)
-    if any(n is None for n in normals) or not np.isfinite(np.concatenate(normals)).all():
-        normal = smooth_normals(positions, indices)
+    indices = _drop_degenerate_triangles(positions, indices, path, notices)
+    smooth = smooth_normals(positions, indices)
+    if any(n is None for n in normals):
+        normal = smooth
     else:
+        # the file's normals, except where they are zero, NaN or infinite (then the smooth ones)
         normal = np.concatenate(normals)
-        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-20)
+        with np.errstate(all="ignore"):
+            length = np.linalg.norm(normal, axis=1, keepdims=True)
+            normal = np.where(np.isfinite(length) & (length > 1e-12), normal / length, smooth)
     uv = np.concatenate(uvs)
+    largest_uv = float(np.abs(uv).max())
+    if largest_uv > MAX_UV:
+        raise DermisError(f"{path}: a texture coordinate is {largest_uv:.3g} (more than {MAX_UV:.0e}); "
+                          "the UVs are corrupt")
     # trimesh hands out OpenGL-style UVs: it flips glTF's v on load and leaves OBJ's raw.
     raw_v = 1.0 - uv[:, 1] if suffix in (".glb", ".gltf") else uv[:, 1]
     uv = np.stack([uv[:, 0], raw_v if origin == "top-left" else 1.0 - raw_v], axis=1)

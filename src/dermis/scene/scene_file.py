@@ -61,7 +61,8 @@ def number(value, where: str, lo: float, hi: float) -> float:
     except OverflowError:
         raise DermisError(f"{where}: {_show(value)} is too large; expected a number in [{lo:g}, {hi:g}]") from None
     if not math.isfinite(x) or not lo <= x <= hi:
-        raise DermisError(f"{where} = {x:g} is out of range [{lo:g}, {hi:g}]")
+        shown = f"{x:g}" if not math.isfinite(x) or float(f"{x:g}") == x else repr(x)
+        raise DermisError(f"{where} = {shown} is out of range [{lo:g}, {hi:g}]")
     return x
 
 
