@@ -106,15 +106,21 @@ def _reason(exc: BaseException) -> str:
 
 def read_exr(path) -> np.ndarray:
     """Read an EXR as float32 (H, W, C)."""
+    import contextlib
+    import io
+
     import OpenEXR
 
+    # OpenEXR's binding prints its own "Warning: Exception raised reading pixel data" through Python's
+    # stdout before raising: kept with the rest of what the library says, off the user's terminal
+    library_says = contextlib.redirect_stdout(io.StringIO())
     try:
-        with quiet_native_output(), OpenEXR.File(str(path), header_only=True) as exr:
+        with quiet_native_output(), library_says, OpenEXR.File(str(path), header_only=True) as exr:
             window = exr.header().get("dataWindow")
         if window is not None:
             (x0, y0), (x1, y1) = (tuple(int(v) for v in corner) for corner in window)
             check_image_header((x1 - x0 + 1, y1 - y0 + 1), path)
-        with quiet_native_output(), OpenEXR.File(str(path)) as exr:
+        with quiet_native_output(), contextlib.redirect_stdout(io.StringIO()), OpenEXR.File(str(path)) as exr:
             channels = exr.channels()
             for name in ("RGBA", "RGB"):
                 if name in channels:

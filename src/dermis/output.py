@@ -48,9 +48,11 @@ def write_image(path: str | Path, image) -> None:
     """Write a frame from ``Renderer.render`` (encoding matching the suffix), atomically.
 
     The background is already composited, so the file is opaque RGB; the array's alpha
-    (coverage) stays available to API users.
+    (coverage) stays available to API users. A frame that shows nothing of the mesh, or holds NaN, is
+    refused (:func:`check_frame`) rather than written.
     """
     path = check_output_path(path)
+    check_frame(image, f"the frame for {path}")
     rgb = image[..., :3]
     if output_encoding(path) == "srgb":
         write_png(path, rgb)

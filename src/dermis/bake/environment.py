@@ -49,6 +49,7 @@ FACE_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
 IMAGE_SUFFIXES = (".hdr", ".exr")
 FOLDER_FORMAT = "dermis-environment"
 FOLDER_VERSION = 1
+MAX_RADIANCE = 1e9  # linear radiance of an environment pixel: the sun in a capture is about 1e5
 _ASPECT_TOLERANCE = 0.01  # equirect width / height must be 2 within 1 % (or one pixel)
 
 
@@ -171,6 +172,10 @@ def read_environment_image(path) -> np.ndarray:
     bad = ~np.isfinite(data)
     if bad.any():
         raise DermisError(f"{path}: {int(bad.any(axis=2).sum())} pixels are NaN or infinite; fix or re-export the image")
+    brightest = float(np.abs(data).max())
+    if brightest > MAX_RADIANCE:
+        raise DermisError(f"{path}: a pixel's radiance is {brightest:.3g} (more than {MAX_RADIANCE:.0e}, far past the "
+                          "sun in a real capture); the image is corrupt or not in linear light")
     h, w = data.shape[:2]
     if abs(w - 2 * h) > max(1.0, _ASPECT_TOLERANCE * w):
         raise DermisError(f"{path}: {w}x{h} is not an equirectangular panorama (the width must be twice the height); "

@@ -289,7 +289,8 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         p = p @ transform[:3, :3].T + transform[:3, 3]
         # trimesh computes normals lazily when the file has none; only take the file's own.
         has_normals = "vertex_normals" in geom._cache.cache
-        n = np.asarray(geom.vertex_normals, np.float64) @ np.linalg.inv(transform[:3, :3]) if has_normals else None
+        with np.errstate(all="ignore"):  # NaN or zero normals in the file are replaced below
+            n = np.asarray(geom.vertex_normals, np.float64) @ np.linalg.inv(transform[:3, :3]) if has_normals else None
         positions.append(p)
         normals.append(n)
         uvs.append(np.asarray(uv, np.float64))
