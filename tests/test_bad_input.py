@@ -411,3 +411,112 @@ def test_missing_or_broken_shader_is_one_line(tmp_path, monkeypatch):
         monkeypatch.setattr(shader_source, "_shader_dir_override", None)
         shader_source.clear_cache()
     assert not (tmp_path / "ts.png").exists()
+
+
+# --- what the fuzz suite found (tests/fuzzing.py) ------------------------------------------------------
+
+def _tiny_glb(tmp_path: Path, patch=None, material: bool = True) -> Path:
+    import random
+
+    from fuzzing import build_gltf, glb_bytes, tiny_mesh
+
+    mesh = tiny_mesh(random.Random(3))
+    if patch is not None:
+        patch(mesh)
+    g = build_gltf(mesh)
+    if not material:
+        del g.doc["materials"], g.doc["meshes"][0]["primitives"][0]["material"]
+    path = tmp_path / "tiny.glb"
+    path.write_bytes(glb_bytes(g.doc, g.blob))
+    return path
+
+
+def _render_small(scene):
+    from dermis.render.renderer import Renderer
+
+    with Renderer(scene, size=(48, 32), samples=0) as renderer:
+        return renderer.render(encoding="linear")
+
+
+@pytest.mark.parametrize("bad", [0.0, float("nan"), float("inf")])
+def test_zero_or_nan_file_normals_are_replaced(tmp_path, bad):
+    def spoil(mesh):
+        mesh.normals[::3] = bad
+
+    scene = load_scene(_tiny_glb(tmp_path, spoil), units_per_meter=1.0)
+    assert np.isfinite(scene.mesh.normals).all()
+    assert np.allclose(np.linalg.norm(scene.mesh.normals, axis=1), 1.0, atol=1e-5)
+    assert np.isfinite(_render_small(scene)).all()
+
+
+def test_zero_area_triangles_are_left_out_with_a_notice(tmp_path):
+    def collapse(mesh):
+        mesh.indices[:3] = mesh.indices[:3, :1]  # three triangles with one corner thrice
+
+    notices: list[str] = []
+    mesh, _ = load_mesh(_tiny_glb(tmp_path, collapse), notices=notices)
+    assert any("have no area and are left out" in n for n in notices), notices
+    scene = load_scene(_tiny_glb(tmp_path, collapse), units_per_meter=1.0)
+    assert np.isfinite(_render_small(scene)).all()
+
+
+def test_absurd_uvs_are_refused(tmp_path):
+    def stretch(mesh):
+        mesh.uvs[0] = 3e38
+
+    user_error(load_mesh, _tiny_glb(tmp_path, stretch), match="texture coordinate")
+
+
+def test_gltf_with_uvs_and_no_material_keeps_its_uvs(tmp_path):
+    mesh, _ = load_mesh(_tiny_glb(tmp_path, material=False))
+    assert mesh.uvs.std() > 0.1  # not refused as "no texture coordinates"
+
+
+def test_glb_whose_json_is_not_utf8(tmp_path):
+    path = _tiny_glb(tmp_path)
+    data = bytearray(path.read_bytes())
+    data[30] = 0xFF
+    path.write_bytes(bytes(data))
+    user_error(load_mesh, path, match="not UTF-8")
+
+
+def test_environment_brighter_than_any_capture(tmp_path):
+    from dermis.images import write_exr
+    from dermis.bake.environment import load_environment
+
+    panorama = np.full((16, 32, 3), 0.5, np.float32)
+    panorama[3, 5] = 1.6e38
+    write_exr(tmp_path / "env.exr", panorama, half=False)
+    user_error(load_environment, tmp_path / "env.exr", match="radiance")
+
+
+def test_damaged_exr_prints_nothing_of_its_own(tmp_path):
+    from dermis.images import write_exr
+
+    write_exr(tmp_path / "a.exr", np.random.default_rng(0).random((64, 64, 3)).astype(np.float32), half=False)
+    data = (tmp_path / "a.exr").read_bytes()
+    (tmp_path / "cut.exr").write_bytes(data[: len(data) // 2])
+    result = subprocess.run([sys.executable, "-c", "import dermis.images as i\ntry: i.read_exr('cut.exr')\n"
+                             "except Exception as e: print('REJECTED', type(e).__name__)"],
+                            cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert result.stdout.strip() == "REJECTED DermisError" and result.stderr == "", (result.stdout, result.stderr)
+
+
+def test_bake_ranges_are_usage_errors(tmp_path):
+    cli_error("bake", "thickness", tmp_path / "x.glb", "--out", tmp_path / "t.png", "--rays", "-5", match="--rays")
+    cli_error("bake", "ao", tmp_path / "x.glb", "--out", tmp_path / "t.png", "--size", "5", match="--size")
+
+
+def test_a_frame_that_shows_nothing_is_not_written(tmp_path):
+    from dermis.output import write_image
+
+    frame = np.zeros((8, 8, 4), np.float32)
+    user_error(write_image, tmp_path / "empty.exr", frame, match="shows nothing")
+    frame[2, 2] = (0.5, 0.5, 0.5, 1.0)
+    frame[3, 3, 0] = np.nan
+    user_error(write_image, tmp_path / "nan.exr", frame, match="NaN")
+    assert not list(tmp_path.iterdir())
+    (tmp_path / "scene.toml").write_text("[camera]\nposition = [0, 0, -0.05]\ntarget = [0, 0, -0.06]\n")
+    cli_error("render", tmp_path / "scene.toml", "--size", "32x24", "--out", tmp_path / "inside.png",
+              match="shows nothing")
+    assert not (tmp_path / "inside.png").exists()
