@@ -520,3 +520,12 @@ def test_a_frame_that_shows_nothing_is_not_written(tmp_path):
     cli_error("render", tmp_path / "scene.toml", "--size", "32x24", "--out", tmp_path / "inside.png",
               match="shows nothing")
     assert not (tmp_path / "inside.png").exists()
+
+
+def test_bake_seed_and_tiny_height_map(tmp_path):
+    from PIL import Image
+
+    cli_error("bake", "perspiration", "--out", tmp_path / "p.png", "--seed", "-1", match="--seed")
+    Image.new("L", (1, 40)).save(tmp_path / "thin.png")
+    cli_error("bake", "normal-from-height", tmp_path / "thin.png", "--out", tmp_path / "n.png", match="2x2")
+    assert not (tmp_path / "n.png").exists()

@@ -26,7 +26,7 @@ OutDirOpt = Annotated[Path, typer.Option("--out-dir", help="output folder (creat
 # the ranges live in the option types, so every bake checks them the same way (a usage error line)
 SizeOpt = Annotated[int, typer.Option("--size", min=16, max=8192, help="map size in texels (square), 16-8192")]
 RaysOpt = Annotated[int, typer.Option("--rays", min=1, max=4096, help="rays per texel, 1-4096")]
-SeedOpt = Annotated[int, typer.Option("--seed", help="random seed; the same seed gives the same map")]
+SeedOpt = Annotated[int, typer.Option("--seed", min=0, max=2**32 - 1, help="random seed, 0 to 2^32-1; the same seed gives the same map")]
 UvOpt = Annotated[Optional[str], typer.Option("--uv-origin", help="top-left (glTF) or bottom-left (OBJ/OpenGL)")]
 UnitsOpt = Annotated[Optional[float], typer.Option("--units-per-meter", help="mesh units in one metre; default: estimated from the head's size (and announced)")]
 

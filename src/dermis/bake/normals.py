@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.ndimage import gaussian_filter
 
+from ..errors import DermisError
+
 
 def decode_normals(rgb: np.ndarray) -> np.ndarray:
     """8-bit (or [0, 1] float) RGB to unit vectors (H, W, 3) float64."""
@@ -33,6 +35,8 @@ def normal_from_height(height: np.ndarray, strength: float = 12.0, green_up: boo
     h = np.asarray(height, np.float64)
     if h.ndim == 3:
         h = h[..., 0]
+    if h.ndim != 2 or min(h.shape) < 2:
+        raise DermisError(f"a height map needs at least 2x2 texels for its slopes, got {'x'.join(map(str, h.shape[::-1]))}")
     d_row, d_col = np.gradient(h)  # per texel; rows grow downward, toward -Y in tangent space
     n = np.stack([-strength * d_col, strength * d_row, np.ones_like(h)], axis=-1)
     if not green_up:
