@@ -1223,6 +1223,18 @@ def _copy_tree(source: Path, target: Path) -> None:
             shutil.copy(item, target / item.name)
 
 
+def _readable_cube(path: Path) -> np.ndarray | None:
+    """A cube file's pixels to mutate further, or None where an earlier mutation of this case already
+    damaged it (then it stays damaged)."""
+    from dermis.errors import DermisError
+    from dermis.images import read_exr
+
+    try:
+        return read_exr(path).copy()
+    except DermisError:
+        return None
+
+
 def gen_environment(rng: random.Random, workdir: Path) -> Case:
     """An equirect .hdr/.exr or a baked folder (environment.json + cube EXRs), valid or damaged."""
     form = rng.choice(["hdr", "hdr", "exr", "folder", "folder", "folder"])
@@ -1312,16 +1324,14 @@ def gen_environment(rng: random.Random, workdir: Path) -> Case:
                     n = rng.choice([1, 3, 8, 32])
                     write_exr(target, {"RGB": np.ones((6 * n, n, 3), np.float32)})
                 elif what == "cube-nan":
-                    from dermis.images import read_exr
-
-                    data = read_exr(target).copy()
-                    data.reshape(-1)[rng.randrange(data.size)] = rng.choice([np.nan, np.inf])
-                    write_exr(target, {"RGB": data[..., :3]})
+                    data = _readable_cube(target)
+                    if data is not None:
+                        data.reshape(-1)[rng.randrange(data.size)] = rng.choice([np.nan, np.inf])
+                        write_exr(target, {"RGB": data[..., :3]})
                 else:
-                    from dermis.images import read_exr
-
-                    data = read_exr(target)[..., :3] * np.float32(rng.choice([1e30, 3e38, -1.0]))
-                    write_exr(target, {"RGB": data})
+                    data = _readable_cube(target)
+                    if data is not None:
+                        write_exr(target, {"RGB": data[..., :3] * np.float32(rng.choice([1e30, 3e38, -1.0]))})
             elif what == "json-bytes":
                 text, _ = mutate_bytes(rng, json.dumps(meta).encode())
                 (folder / "environment.json").write_bytes(text)

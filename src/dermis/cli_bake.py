@@ -48,14 +48,10 @@ def _out_dir(path: Path) -> Path:
 
 def _units(units_per_meter: float | None, mesh, source) -> float:
     """The given units, checked, or the head's estimated ones, announced."""
-    import math
+    from .scene.units import check_units, estimate_units_per_meter, units_notice
 
     if units_per_meter is not None:
-        if not (units_per_meter > 0 and math.isfinite(units_per_meter)):
-            raise DermisError(f"--units-per-meter {units_per_meter} must be a positive number")
-        return units_per_meter
-    from .scene.units import estimate_units_per_meter, units_notice
-
+        return check_units(units_per_meter, "--units-per-meter")
     units = estimate_units_per_meter(mesh.positions)
     notice(units_notice(str(source), units))
     return units

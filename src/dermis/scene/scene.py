@@ -42,7 +42,7 @@ from .loaders import check_uv_origin, load_mesh
 from .maps import MapImage, check_color_space, load_map, map_kind
 from .mesh import Mesh
 from .scene_file import scene_file_settings
-from .units import estimate_units_per_meter, units_notice
+from .units import check_units, estimate_units_per_meter, units_notice
 
 SCENE_SUFFIXES = {".toml"}
 
@@ -94,18 +94,6 @@ def missing_map_notices(maps: dict, params: Params) -> list[str]:
     return notices
 
 
-def _units(value, where: str) -> float:
-    import math
-
-    try:
-        units = float(value)
-    except (TypeError, ValueError, OverflowError):
-        units = float("nan")
-    if isinstance(value, bool) or not (units > 0 and math.isfinite(units)):
-        raise DermisError(f"{where}: units per metre must be a positive number, got {value!r:.60}")
-    return units
-
-
 def load_scene(
     source: str | Path | None = None,
     *,
@@ -149,7 +137,7 @@ def load_scene(
     if uv_origin is not None:
         settings["uv_origin"] = check_uv_origin(uv_origin)
     if units_per_meter is not None:
-        settings["units_per_meter"] = _units(units_per_meter, "--units-per-meter")
+        settings["units_per_meter"] = check_units(units_per_meter, "--units-per-meter")
     if environment is not None:
         settings["environment"] = Path(environment)
     if settings.get("environment") is not None and kind_of(settings["environment"], "environment") == "missing":

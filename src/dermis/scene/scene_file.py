@@ -18,6 +18,7 @@ from .camera import CameraSpec, check_view
 from .lights import LIGHT_SPACES, LIGHT_TYPES, MAX_LIGHTS, Light
 from .loaders import UV_ORIGINS
 from .maps import COLOR_SPACES, map_kind
+from .units import check_units
 
 MAX_SCENE_BYTES = 1 << 20  # a scene file is a few hundred bytes; a megabyte is a wrong file
 MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
@@ -174,9 +175,9 @@ def scene_file_settings(path: Path, confine=None) -> dict:
         settings["uv_origin"] = text(data["uv_origin"], where("uv_origin"), UV_ORIGINS)
     if "units_per_meter" in data:
         units = data["units_per_meter"]
-        if isinstance(units, (int, float)) and not isinstance(units, bool) and not units > 0:
-            raise DermisError(f"{where('units_per_meter')}: units per metre must be a positive number, got {_show(units)}")
-        settings["units_per_meter"] = number(units, where("units_per_meter"), 1e-6, 1e9)
+        if not isinstance(units, (int, float)) or isinstance(units, bool):
+            raise DermisError(f"{where('units_per_meter')}: expected a number, got {_type_name(units)} {_show(units)}")
+        settings["units_per_meter"] = check_units(units, where("units_per_meter"))
     if "double_sided" in data:
         settings["double_sided"] = boolean(data["double_sided"], where("double_sided"))
     if "environment" in data:

@@ -18,8 +18,13 @@ for heads; for anything else it is a guess, and the notice names the flag that s
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from ..errors import DermisError
+
+UNITS_RANGE = (1e-6, 1e9)  # units per metre a mesh may have: from a unit of 1000 km to one of 1 nm
 HEAD_HEIGHT_M = 0.23  # menton to vertex, adult
 SKULL_BREADTH_M = 0.152  # head breadth above the ears, adult mean
 CROWN_SLICE_M = 0.08  # the slice below the crown whose width is measured (above the ears' tops)
@@ -52,3 +57,19 @@ def units_notice(source: str, units: float) -> str:
     return (f"{source}: the mesh's units are not given; estimated from the head's size as "
             f"{units:.4g} units per metre (1 unit = {mm:.3g} mm); set --units-per-meter "
             "(or units_per_meter in a scene file) if that is wrong")
+
+
+def check_units(value, where: str) -> float:
+    """Units per metre as given by a user: a positive finite number within ``UNITS_RANGE``."""
+    lo, hi = UNITS_RANGE
+    try:
+        units = float(value) if not isinstance(value, bool) else math.nan
+    except OverflowError:
+        raise DermisError(f"{where}: the number is too large; units per metre lie in [{lo:g}, {hi:g}]") from None
+    except (TypeError, ValueError):
+        units = math.nan
+    if not (units > 0 and math.isfinite(units)):
+        raise DermisError(f"{where}: units per metre must be a positive number, got {value!r:.60}")
+    if not lo <= units <= hi:
+        raise DermisError(f"{where} = {units:g} is out of range [{lo:g}, {hi:g}] units per metre")
+    return units
