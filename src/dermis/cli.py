@@ -15,6 +15,7 @@ from .cli_bench import bench
 from .cli_common import (ConfineOpt, OneLineUsageErrors, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SamplesOpt, SceneArg,
                          SetOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err, guarded, notice, out, parse_size,
                          scene_from_flags)
+from .cli_profile import profile
 from .cli_reference import compare, reference
 from .cli_view import view
 from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES
@@ -113,6 +114,7 @@ app.add_typer(bake_app, name="bake")
 app.command()(reference)
 app.command()(compare)
 app.command()(bench)
+app.command()(profile)
 app.command()(view)
 
 

@@ -28,9 +28,11 @@ launched + roulette holds exactly, photon by photon.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -41,8 +43,13 @@ RANDOM_WALK_VERSION = 1  # bump when the walk or its tallies change: stored resu
 ROULETTE_WEIGHT = 1e-4
 ROULETTE_ODDS = 10
 LANES = 1 << 16  # photons walked together
-# radial bins: [0, 0.01 mm), then 20 per decade from 0.01 mm to 100 mm
-DEFAULT_EDGES_MM = np.concatenate([[0.0], np.logspace(-2.0, 2.0, 81)])
+PROFILE_RANGE_MM = (0.05, 20.0)  # where the kernels are compared and fitted
+# radial bins: [0, 5 um), then about 20 per decade from 5 um to 100 mm, with 0.05 and 20 mm edges
+_RATIO = (PROFILE_RANGE_MM[1] / PROFILE_RANGE_MM[0]) ** (1.0 / 52)
+DEFAULT_EDGES_MM = np.concatenate([[0.0], PROFILE_RANGE_MM[0] * _RATIO ** np.arange(-20, 67)])
+DATA_DIR = Path(__file__).resolve().parent / "data"
+STORED_PHOTONS = 4_000_000  # per channel (scripts/make_profiles.py's default)
+STORED_SEED = 2015  # channel c walks with numpy's default_rng((seed, c))
 
 
 @dataclass
@@ -60,7 +67,7 @@ class WalkResult:
     absorbed: float
     roulette: float  # net weight Russian roulette added (expected 0)
     photons: int
-    seed: int
+    seed: int | tuple
     seconds: float
     sigma_s_per_mm: float
     sigma_a_per_mm: float
@@ -101,7 +108,7 @@ def _check(sigma_s_per_mm, sigma_a_per_mm, eta, photons, thickness_mm, batches):
 
 
 def random_walk(sigma_s_per_mm: float, sigma_a_per_mm: float, eta: float = 1.4, photons: int = 100_000, *,
-                seed: int = 1, thickness_mm: float = math.inf, edges_mm=DEFAULT_EDGES_MM, batches: int = 32,
+                seed: int | tuple = 1, thickness_mm: float = math.inf, edges_mm=DEFAULT_EDGES_MM, batches: int = 32,
                 lanes: int = LANES) -> WalkResult:
     """Walk ``photons`` photons into the medium [Wang et al. 1995]; see the module doc for the model."""
     sigma_s_per_mm, sigma_a_per_mm, eta = float(sigma_s_per_mm), float(sigma_a_per_mm), float(eta)
@@ -224,5 +231,146 @@ def random_walk(sigma_s_per_mm: float, sigma_a_per_mm: float, eta: float = 1.4, 
         edges_mm=edges, bin_weight=bins, bin_weight_se=bins_se, beyond_weight=float(radial[:, nbins].sum() / photons),
         reflectance=float(refl), reflectance_se=float(refl_se), transmittance=float(trans),
         transmittance_se=float(trans_se), absorbed=absorbed / photons, roulette=roulette / photons, photons=photons,
-        seed=int(seed), seconds=time.perf_counter() - start, sigma_s_per_mm=sigma_s_per_mm,
+        seed=seed, seconds=time.perf_counter() - start, sigma_s_per_mm=sigma_s_per_mm,
         sigma_a_per_mm=sigma_a_per_mm, eta=eta, thickness_mm=thickness_mm, batches=batches, steps=steps)
+
+
+# --- a skin's three channels, stored ------------------------------------------------------------------
+def _g(x) -> float:
+    return float(f"{float(x):.6g}")
+
+
+@dataclass
+class MediumWalk:
+    """The walk of one skin's three channels [Wang et al. 1995's scheme], as stored in optics/data."""
+
+    medium: str
+    sigma_s_prime_per_mm: tuple
+    sigma_a_per_mm: tuple
+    eta: float
+    edges_mm: np.ndarray  # (bins + 1,)
+    profile_per_mm2: np.ndarray  # (bins, 3): R(r), the annulus' reflected weight over its area
+    profile_se_per_mm2: np.ndarray  # (bins, 3)
+    beyond: np.ndarray  # (3,): reflected past the last edge
+    reflectance: np.ndarray  # (3,): Rd
+    reflectance_se: np.ndarray  # (3,)
+    photons: int
+    seed: int
+    seconds: np.ndarray  # (3,)
+    steps: np.ndarray  # (3,)
+    version: int = RANDOM_WALK_VERSION
+
+    @property
+    def areas_mm2(self) -> np.ndarray:
+        return math.pi * np.diff(self.edges_mm ** 2)
+
+    @property
+    def bin_energy(self) -> np.ndarray:
+        """(bins, 3): the reflected weight per annulus."""
+        return self.profile_per_mm2 * self.areas_mm2[:, None]
+
+    @property
+    def bin_energy_se(self) -> np.ndarray:
+        return self.profile_se_per_mm2 * self.areas_mm2[:, None]
+
+    def energy_radii_mm(self, fractions=(0.5, 0.9, 0.99)) -> np.ndarray:
+        """Radii holding ``fractions`` of Rd, mm: (fractions, 3); R(r) taken constant within an annulus
+        (the energy inside grows as r^2 there); inf past the last edge."""
+        cumulative = np.vstack([np.zeros((1, 3)), np.cumsum(self.bin_energy, axis=0)])
+        out = np.full((len(fractions), 3), math.inf)
+        for c in range(3):
+            for k, p in enumerate(fractions):
+                goal = p * self.reflectance[c]
+                j = int(np.searchsorted(cumulative[:, c], goal))
+                if 1 <= j < len(cumulative):
+                    lo, hi = cumulative[j - 1, c], cumulative[j, c]
+                    f = (goal - lo) / (hi - lo) if hi > lo else 0.0
+                    r0, r1 = self.edges_mm[j - 1], self.edges_mm[j]
+                    out[k, c] = math.sqrt(r0 * r0 + f * (r1 * r1 - r0 * r0))
+        return out
+
+    def to_json(self) -> dict:
+        return {
+            "medium": self.medium, "sigma_s_prime_per_mm": list(self.sigma_s_prime_per_mm),
+            "sigma_a_per_mm": list(self.sigma_a_per_mm), "eta": self.eta,
+            "model": "semi-infinite, isotropic phase function with sigma_s = sigma_s', pencil beam at normal "
+                     "incidence, smooth Fresnel boundary; weights per photon entering",
+            "photons_per_channel": self.photons, "seed": self.seed,
+            "seed_rule": "channel c walks with numpy.random.default_rng((seed, c))",
+            "code_version": {"random_walk": self.version, "dermis": _dermis_version()},
+            "seconds": [round(float(v), 1) for v in self.seconds], "steps": [int(v) for v in self.steps],
+            "edges_mm": [_g(v) for v in self.edges_mm],
+            "channels": [{
+                "channel": "rgb"[c],
+                "rd": _g(self.reflectance[c]), "rd_se": _g(self.reflectance_se[c]), "beyond_last_edge": _g(self.beyond[c]),
+                "profile_per_mm2": [_g(v) for v in self.profile_per_mm2[:, c]],
+                "profile_se_per_mm2": [_g(v) for v in self.profile_se_per_mm2[:, c]],
+            } for c in range(3)],
+        }
+
+    @classmethod
+    def from_json(cls, data: dict) -> "MediumWalk":
+        ch = data["channels"]
+        col = lambda key: np.array([c[key] for c in ch], np.float64)  # noqa: E731
+        return cls(
+            medium=data["medium"], sigma_s_prime_per_mm=tuple(data["sigma_s_prime_per_mm"]),
+            sigma_a_per_mm=tuple(data["sigma_a_per_mm"]), eta=float(data["eta"]),
+            edges_mm=np.asarray(data["edges_mm"], np.float64),
+            profile_per_mm2=np.array([c["profile_per_mm2"] for c in ch], np.float64).T,
+            profile_se_per_mm2=np.array([c["profile_se_per_mm2"] for c in ch], np.float64).T,
+            beyond=col("beyond_last_edge"), reflectance=col("rd"), reflectance_se=col("rd_se"),
+            photons=int(data["photons_per_channel"]), seed=int(data["seed"]),
+            seconds=np.asarray(data["seconds"], np.float64), steps=np.asarray(data["steps"], np.float64),
+            version=int(data["code_version"]["random_walk"]))
+
+
+def _dermis_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("dermis")
+    except Exception:  # not installed (a source checkout on sys.path)
+        return "unknown"
+
+
+def walk_medium(medium, photons: int = STORED_PHOTONS, seed: int = STORED_SEED, *, batches: int = 32,
+                progress=None) -> MediumWalk:
+    """Walk each channel of ``medium`` (a SkinMedium) [Wang et al. 1995's scheme]: its R(r), Rd and their errors."""
+    results = []
+    for c in range(3):
+        results.append(random_walk(medium.sigma_s_prime[c], medium.sigma_a[c], medium.eta, photons,
+                                   seed=(seed, c), batches=batches))
+        if progress is not None:
+            progress(c, results[-1])
+    return MediumWalk(
+        medium=medium.name, sigma_s_prime_per_mm=tuple(medium.sigma_s_prime), sigma_a_per_mm=tuple(medium.sigma_a),
+        eta=float(medium.eta), edges_mm=results[0].edges_mm,
+        profile_per_mm2=np.stack([r.profile_per_mm2 for r in results], axis=1),
+        profile_se_per_mm2=np.stack([r.profile_se_per_mm2 for r in results], axis=1),
+        beyond=np.array([r.beyond_weight for r in results]), reflectance=np.array([r.reflectance for r in results]),
+        reflectance_se=np.array([r.reflectance_se for r in results]), photons=photons, seed=seed,
+        seconds=np.array([r.seconds for r in results]), steps=np.array([r.steps for r in results], np.float64))
+
+
+def stored_walk_path(name: str) -> Path:
+    return DATA_DIR / f"random_walk_{name}.json"
+
+
+def save_walk(walk: MediumWalk, path=None) -> Path:
+    path = Path(path) if path is not None else stored_walk_path(walk.medium)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(walk.to_json(), indent=1) + "\n", encoding="utf-8")
+    tmp.replace(path)
+    return path
+
+
+def stored_walk(name: str) -> MediumWalk:
+    """The stored walk of Jensen's skin ``name`` (skin1 | skin2): optics/data/random_walk_NAME.json."""
+    path = stored_walk_path(name)
+    if not path.is_file():
+        raise DermisError(f"{path}: no stored random walk for '{name}'; make it with `python scripts/make_profiles.py`")
+    try:
+        return MediumWalk.from_json(json.loads(path.read_text(encoding="utf-8")))
+    except (ValueError, KeyError, TypeError) as exc:
+        raise DermisError(f"{path}: not a readable random-walk file ({exc})") from None

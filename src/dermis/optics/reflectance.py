@@ -12,21 +12,29 @@ relative index of refraction eta (inside over outside) alone. Rd is per unit pow
 * :func:`beam_diffusion_rd`: photon beam diffusion [Habel, Christensen & Jarosz 2013]: better
   dipoles along the refracted beam, weighted by where the beam first scatters, in closed form;
 * :func:`burley_albedo_rd`: Christensen & Burley 2015's fit of the single-scattering albedo to the
-  surface albedo, inverted (made for index-matched media: it has no eta);
+  surface albedo, inverted (it has no eta, and it is 6-25 % above even the exact index-matched
+  normal-incidence Rd for alpha' 0.5-0.99: not this configuration);
 * :func:`transport_rd`: the plane-parallel transport equation solved numerically (the integral
   equation of the collision density, Nystrom with product integration): exact up to its grid,
-  within 1e-4 of the Monte-Carlo walk and of Chandrasekhar's H-function for eta = 1;
+  within 5e-5 of Chandrasekhar's H-function for eta = 1 and within 0.11 % of the walk at eta = 1.4;
 * :func:`chandrasekhar_rd`: the exact Rd of an index-matched (eta = 1) isotropic medium under a
   collimated beam, 1 - H(mu0) sqrt(1 - albedo) [Chandrasekhar 1960], H by iterating its equation.
 
 Measured against the Monte-Carlo walk (random_walk.py, 4 million photons per channel, stored in
-optics/data; eta = 1.4), Rd per channel R, G, B:
+optics/data; eta = 1.4), Rd per channel R, G, B and each model's relative error (``dermis profile``):
 
-    ======  ==================  =======================  ========================  ==========
-    skin    Monte Carlo         dipole                   better dipole             transport
-    ======  ==================  =======================  ========================  ==========
-    see ``MEASURED`` below: filled from the stored walks by scripts/make_profiles.py's report
-    ======  ==================  =======================  ========================  ==========
+    skin1  Monte Carlo     0.40052(19)  0.18615(13)  0.09899(9)
+           dipole          +2.3 %       +17.6 %      +29.9 %
+           better dipole   -4.9 %       -9.5 %       -10.0 %
+           beam diffusion  -0.1 %       +4.9 %       +14.1 %
+           Burley albedo   +55 %        +107 %       +143 %
+           transport       -0.05 %      +0.08 %      -0.09 %
+    skin2  Monte Carlo     0.59760(18)  0.39721(18)  0.30307(12)
+           dipole          -1.2 %       +2.6 %       +7.2 %
+           better dipole   -1.9 %       -4.8 %       -6.8 %
+           beam diffusion  -0.3 %       +0.0 %       +1.0 %
+           Burley albedo   +31 %        +55 %        +74 %
+           transport       +0.03 %      +0.07 %      +0.11 %
 
 ``transport`` is the model the real-time side's albedo comes from (reference.skin_media).
 """
@@ -134,6 +142,42 @@ def dipole_rd_from_coefficients(sigma_s_prime, sigma_a, eta=ETA_SKIN) -> np.ndar
     return dipole_rd(s / (s + a), eta)
 
 
+def _dipole_geometry(sigma_s_prime_per_mm, sigma_a_per_mm, eta):
+    s = np.asarray(sigma_s_prime_per_mm, np.float64)
+    a = np.asarray(sigma_a_per_mm, np.float64)
+    sigma_t = s + a
+    z_r = 1.0 / sigma_t
+    z_v = z_r * (1.0 + 4.0 / 3.0 * boundary_coefficient(eta))  # z_r + 4 A D, D = 1 / (3 sigma_t')
+    return s / sigma_t, np.sqrt(3.0 * a * sigma_t), z_r, z_v
+
+
+def dipole_profile_per_mm2(r_mm, sigma_s_prime_per_mm, sigma_a_per_mm, eta=ETA_SKIN) -> np.ndarray:
+    """The classical dipole's R(r), 1/mm^2 [Jensen et al. 2001, Eq. 4's Rd(r)].
+
+    R(r) = alpha'/(4 pi) [z_r (1 + s d_r) e^(-s d_r) / d_r^3 + z_v (1 + s d_v) e^(-s d_v) / d_v^3],
+    s = sigma_tr = sqrt(3 sigma_a sigma_t'), z_r = 1/sigma_t', z_v = z_r (1 + 4A/3), d = sqrt(r^2 + z^2).
+    ``r_mm`` broadcasts against the coefficients (r of shape (n, 1), RGB of shape (3,)).
+    """
+    alpha, s, z_r, z_v = _dipole_geometry(sigma_s_prime_per_mm, sigma_a_per_mm, eta)
+    r = np.asarray(r_mm, np.float64)
+    d_r, d_v = np.sqrt(r * r + z_r * z_r), np.sqrt(r * r + z_v * z_v)
+    return alpha / (4.0 * math.pi) * (z_r * (1.0 + s * d_r) * np.exp(-s * d_r) / d_r**3
+                                      + z_v * (1.0 + s * d_v) * np.exp(-s * d_v) / d_v**3)
+
+
+def dipole_energy_within(r_mm, sigma_s_prime_per_mm, sigma_a_per_mm, eta=ETA_SKIN) -> np.ndarray:
+    """The energy the classical dipole reflects inside radius r [Jensen et al. 2001, Eq. 4 integrated].
+
+    Per source at depth z: int_0^r 2 pi r' (z (1 + s d) e^(-s d) / (4 pi d^3)) dr' = (e^(-s z) - z e^(-s D) / D) / 2,
+    D = sqrt(r^2 + z^2); times alpha'. At r = inf it is :func:`dipole_rd`.
+    """
+    alpha, s, z_r, z_v = _dipole_geometry(sigma_s_prime_per_mm, sigma_a_per_mm, eta)
+    r = np.asarray(r_mm, np.float64)
+    big_r, big_v = np.sqrt(r * r + z_r * z_r), np.sqrt(r * r + z_v * z_v)
+    return 0.5 * alpha * (np.exp(-s * z_r) - z_r * np.exp(-s * big_r) / big_r
+                          + np.exp(-s * z_v) - z_v * np.exp(-s * big_v) / big_v)
+
+
 def better_dipole_terms(alpha_prime, eta=ETA_SKIN):
     """The better dipole's quantities in units of the reduced mean free path 1/sigma_t' [d'Eon 2012].
 
@@ -233,12 +277,12 @@ def chandrasekhar_rd(albedo: float, mu0: float = 1.0) -> float:
 
 
 # --- the transport equation, solved ------------------------------------------------------------------
-def _e1_moments(a, b):
-    """(int_a^b E1(x) dx, int_a^b x E1(x) dx) for 0 <= a <= b: E2(a) - E2(b) and [-x E2 - E3]_a^b."""
+def _e1_moments(x):
+    """The antiderivatives at x >= 0 of E1 and x E1: (-E2(x), -x E2(x) - E3(x)), for differences over elements."""
     from scipy.special import expn
 
-    e2a, e2b, e3a, e3b = expn(2, a), expn(2, b), expn(3, a), expn(3, b)
-    return e2a - e2b, (a * e2a + e3a) - (b * e2b + e3b)
+    e2 = expn(2, x)
+    return -e2, -x * e2 - expn(3, x)
 
 
 def _depth_grid(alpha: float, fine: int, coarse: int) -> np.ndarray:
@@ -263,15 +307,18 @@ def _transport(alpha: float, eta: float, fine: int, coarse: int, nodes: int) -> 
         kernel[:, 1:] += c * (i1 - lo * i0) / dt
 
     # straight from one collision to the next: 1/2 E1(|t - t'|), integrated exactly on each element
-    right = lo[None, :] >= ti
-    a = np.maximum(np.where(right, lo - ti, ti - hi), 0.0)
-    b = np.maximum(np.where(right, hi - ti, ti - lo), 0.0)
-    i0, x1 = _e1_moments(a, b)
-    add_hats(i0, ti * i0 + np.where(right, x1, -x1), 0.5)
+    # (element k spans nodes k, k + 1; every bound is a node, so the antiderivatives are needed at nodes only)
+    f0, f1 = _e1_moments(np.abs(ti - t[None, :]))
+    right = lo[None, :] >= ti  # the element lies below node i: x = t' - t_i runs from t_k - t_i up
+    sign = np.where(right, 1.0, -1.0)
+    i0 = sign * (f0[:, 1:] - f0[:, :-1])  # int over the element of E1(|x|) dt'
+    x1 = f1[:, 1:] - f1[:, :-1]  # int of |x| E1(|x|), oriented
+    add_hats(i0, ti * i0 + x1, 0.5)
     # by total internal reflection (inside cosines below mu_c): 1/2 E1((t + t') / mu_c), exactly too
     mu_c = math.sqrt(1.0 - 1.0 / eta**2) if eta > 1.0 else 0.0
     if mu_c > 0.0:
-        i0, x1 = _e1_moments((ti + lo) / mu_c, (ti + hi) / mu_c)
+        f0, f1 = _e1_moments((ti + t[None, :]) / mu_c)
+        i0, x1 = f0[:, 1:] - f0[:, :-1], f1[:, 1:] - f1[:, :-1]
         add_hats(mu_c * i0, mu_c * (mu_c * x1 - ti * i0), 0.5)
     # by partial Fresnel reflection (cosines above mu_c, no singularity there): Gauss-Legendre in mu
     x, w = np.polynomial.legendre.leggauss(nodes)
@@ -302,7 +349,7 @@ def transport_rd(alpha_prime, eta=ETA_SKIN, *, fine: int = 160, coarse: int = 24
     inside); Rd = alpha' int psi(t') 1/2 int_0^1 (1 - F(mu)) e^(-t'/mu) dmu dt'. Solved for
     piecewise-linear psi on a graded depth grid (collocation at the nodes, the singular kernels
     integrated exactly on each element): within 1e-5 of Chandrasekhar's H-function for eta = 1 up
-    to alpha' = 0.99, reflected + absorbed = 1 within 1e-3 there. Milliseconds per value, cached.
+    to alpha' = 0.99 (5e-5 there), grid error under 2e-4 relative, reflected + absorbed = 1 within 2e-3. Milliseconds per value, cached.
     """
     a = _alpha(alpha_prime)
     eta = _check_eta(eta)

@@ -4,10 +4,12 @@ Every mode renders the scene the reference was traced from under the same condit
 camera and lights (the reference records both; ``mitsuba_scene.frame_setup`` is also the
 renderer's), exposure 0, a black background, and the same light besides the lamps (the
 reference's ``environment``: ``none`` gives the renderer a black environment cube and no flat
-ambient, ``studio`` the renderer's own environment). The diffuse albedo is the skin's dipole
-reflectance Rd(alpha') (skin_media) times the colour map's modulation m(uv), the same m the path
-tracer filters its boundary with; the scene's saturated colour map (Eq. 1) is dropped so
-``backscatter`` derives it from that albedo.
+ambient, ``studio`` the renderer's own environment). The diffuse albedo is the skin's total
+diffuse reflectance Rd(alpha') from the model that matches a Monte-Carlo walk of the medium (the
+transport equation solved, skin_media.realtime_albedo; the classical dipole overstated green and
+blue) times the colour map's modulation m(uv), the same m the path tracer filters its boundary
+with; the scene's saturated colour map (Eq. 1) is dropped so ``backscatter`` derives it from that
+albedo.
 
 Per mode: FLIP (HDR-FLIP of the linear images, NVIDIA's ``flip-evaluator``, averaged over the
 pixels the reference covers), the relative L1 error in linear light (sum |a - b| / sum |b| over

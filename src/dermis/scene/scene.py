@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import DermisError
+from ..optics.medium import SKIN1, SkinMedium
 from ..params import ParamError, Params, preset as preset_spec
 from ..user_paths import kind_of
 from .camera import CameraSpec, check_view
@@ -58,6 +59,7 @@ class Scene:
     source: str = "default head"
     notices: list[str] = field(default_factory=list)
     environment: Path | None = None  # .hdr/.exr or baked folder (bake.environment.load_environment); None: procedural
+    skin: SkinMedium = SKIN1  # the scattering coefficients (a scene file's [skin]; dermis.optics.medium)
 
 
 @dataclass(frozen=True)
@@ -193,4 +195,5 @@ def load_scene(
         source=label,
         notices=notices,
         environment=settings.get("environment"),
+        skin=settings.get("skin", SKIN1),
     )
