@@ -15,7 +15,7 @@ They live in :mod:`dermis.optics.medium` (and the reflectance models in
   semi-infinite medium of these coefficients, for the same eta, from the model that matches a
   Monte-Carlo random walk of that medium (dermis.optics.random_walk; 4 million photons per
   channel, standard error under 0.1 %): the plane-parallel transport equation solved
-  (:func:`dermis.optics.reflectance.transport_rd`, ``REALTIME_RD_MODEL``), within 0.1 % of the walk
+  (:func:`dermis.optics.reflectance.transport_rd`, ``REALTIME_RD_MODEL``), within 0.11 % of the walk
   in every channel (``dermis profile``). Until then it was the classical dipole
   (:func:`dipole_rd`, Jensen 2001 and Jensen & Buhler 2002), which was off, per channel R, G, B
   (dipole over walk, minus 1): skin1 +2.3 %, +17.6 %, +29.9 %; skin2 -1.2 %, +2.6 %, +7.2 %: too
