@@ -12,13 +12,13 @@ import typer
 
 from .cli_bake import bake_app
 from .cli_bench import bench
-from .cli_common import (ConfineOpt, OneLineUsageErrors, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SamplesOpt, SceneArg,
-                         SetOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err, guarded, notice, out, parse_size,
-                         scene_from_flags)
+from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, OneLineUsageErrors, PresetOpt,
+                         SamplesOpt, SceneArg, SetOpt, ShadingOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err,
+                         guarded, notice, out, parse_size, scene_from_flags)
 from .cli_profile import profile
 from .cli_reference import compare, reference
 from .cli_view import view
-from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES
+from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, SHADINGS, TECHNIQUES
 
 app = typer.Typer(
     cls=OneLineUsageErrors,
@@ -49,6 +49,7 @@ def render(
     pipeline: Annotated[str, typer.Option("--pipeline", help="single-pass | texture-space (§6)")] = "single-pass",
     ts_size: Annotated[Optional[int], typer.Option("--ts-size", help="texture-space lighting resolution; default: from the head's size on screen")] = None,
     confine: ConfineOpt = None,
+    shading: ShadingOpt = None,
 ):
     """Render a scene (or the default head) to a PNG or EXR file."""
     from .output import check_frame, check_output_path, output_encoding, write_image
@@ -64,7 +65,7 @@ def render(
         check_ts_size(ts_size)
     start = time.perf_counter()
     scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
-                             environment, confine)
+                             environment, confine, shading)
     with Renderer(scene, size=dims, samples=samples) as renderer:
         for line in renderer.notices:
             notice(line)
@@ -88,6 +89,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         "layers": [{"name": layer.name, "doc": layer.doc} for layer in LAYERS],
         "pipelines": list(PIPELINES),
         "presets": [{"name": p.name, "rig": p.rig, "doc": p.doc, "values": p.values} for p in PRESETS],
+        "shadings": [{"name": s.name, "doc": s.doc, "techniques": s.techniques} for s in SHADINGS],
         "maps": [{"kind": k.name, "color_space": k.color_space, "doc": k.doc} for k in MAP_KINDS.values()],
     }
     if as_json:
@@ -100,6 +102,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ("techniques", data["techniques"], ("name", "default", "maps", "doc")),
         ("layers", data["layers"], ("name", "doc")),
         ("presets", data["presets"], ("name", "doc")),
+        ("shadings", data["shadings"], ("name", "doc")),
         ("maps", data["maps"], ("kind", "color_space", "doc")),
     ):
         table = Table(title=title, title_justify="left")

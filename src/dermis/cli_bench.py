@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import check_samples, guarded, out, parse_size, scene_from_flags
+from .cli_common import ShadingOpt, check_samples, guarded, out, parse_size, scene_from_flags
 from .errors import DermisError
 
 
@@ -33,6 +33,7 @@ def bench(
     enable: Annotated[Optional[list[str]], typer.Option("--enable")] = None,
     disable: Annotated[Optional[list[str]], typer.Option("--disable")] = None,
     samples: Annotated[int, typer.Option("--samples", help="MSAA samples")] = 4,
+    shading: ShadingOpt = None,
 ):
     """Warm up, then time frames, passes and Python per frame; median, min and max."""
     from .bench import bench as run_bench
@@ -45,7 +46,8 @@ def bench(
     if not 1 <= frames <= 10000:
         raise DermisError(f"--frames {frames} is out of range [1, 10000]")
     dims = [parse_size(s) for s in (sizes or ["1280x720"])]
-    scene = scene_from_flags(source, maps, uv_origin, units_per_meter, None, sets, enable, disable, preset)
+    scene = scene_from_flags(source, maps, uv_origin, units_per_meter, None, sets, enable, disable, preset,
+                             shading=shading)
     results = []
     with Renderer(scene, size=dims[0], samples=samples) as renderer:
         renderer.visibility_buffer = not forward

@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt,
-                         UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags)
+                         ShadingOpt, UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags)
 from .errors import DermisError
 
 VIEWER_MODULES = ("moderngl_window", "imgui_bundle")  # and glfw for a real window
@@ -47,6 +47,7 @@ def view(
     screenshot: Annotated[Optional[Path], typer.Option("--screenshot", help="save the last frame as this PNG, then exit")] = None,
     with_ui: Annotated[bool, typer.Option("--with-ui", help="the screenshot shows the panel too")] = False,
     confine: ConfineOpt = None,
+    shading: ShadingOpt = None,
 ):
     """Open the interactive viewer: orbit the head, a control for every parameter, shader hot reload."""
     from .user_paths import output_file
@@ -76,7 +77,7 @@ def view(
     if not headless:
         check_display()  # before a long scene load
     scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
-                             environment, confine)
+                             environment, confine, shading)
     window = open_window(dims, headless=headless, title=f"dermis - {scene.source}")
     try:
         viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size)

@@ -107,6 +107,19 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("rim_intensity", 0.15, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
     Parameter("rim_power", 3.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
     Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),
+    # physically based skin (beyond the paper): the boundary's specular, d'Eon & Luebke 2007, Unreal's dual lobe
+    Parameter("spec_roughness", 0.3, 0.05, 1.0, "",
+              "Beckmann slope roughness of the skin's oily boundary (d'Eon 2007: 0.3; the path tracer's too)"),
+    Parameter("spec_strength", 1.0, 0.0, 4.0, "",
+              "rho_s of the Kelemen lobe: 1 = the rough dielectric exactly, times the oiliness map / its neutral 0.25"),
+    Parameter("boundary_f0", 0.028, 0.0, 0.1, "", "Fresnel reflectance at normal incidence: 0.028 is eta 1.4, skin's"),
+    Parameter("lobe_mix", 0.85, 0.0, 1.0, "", "weight of the sharper of the two specular lobes (Unreal's skin: 0.85)"),
+    Parameter("lobe_roughness_0", 0.75, 0.1, 2.0, "", "the sharper lobe's roughness, times spec_roughness (Unreal: 0.75)"),
+    Parameter("lobe_roughness_1", 1.3, 0.1, 3.0, "", "the wider lobe's roughness, times spec_roughness (Unreal: 1.3)"),
+    Parameter("transmittance_intensity", 1.0, 0.0, 8.0, "",
+              "light through thin skin from behind (1: the skin's profile as measured) [Jimenez et al. 2010]"),
+    Parameter("curvature_scale", 1.0, 0.0, 4.0, "",
+              "scales the surface curvature the pre-integrated diffuse reads (1: the mesh's own) [Penner 2011]"),
     # §6 rendering process
     Parameter("ts_blur_mm", 4.0, 0.0, 30.0, "mm", "texture-space blur radius on the skin where the mask is 1, §6"),
     Parameter("ts_blur_min", 0.25, 0.0, 1.0, "", "fraction of that radius where the mask is 0 (the skin's base softness), §6"),
@@ -132,6 +145,13 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2", ("ear-mask", "nose-mask")),
     Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
     Technique("post-blur", False, "post-process blur of the screen image where the translucency factor says, §6"),
+    Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
+              "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
+    Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
+    Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
+              "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
+    Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
+              "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]"),
 )
 
 LAYERS: tuple[Layer, ...] = (
@@ -140,7 +160,7 @@ LAYERS: tuple[Layer, ...] = (
     Layer("specular", "oily Blinn-Phong specular and cube-map reflections"),
     Layer("perspiration", "the sweat beads' specular alone"),
     Layer("sss", "the Eq. 2 subsurface colour added to the skin"),
-    Layer("translucency", "the Eq. 3-4 glow of ears and nose"),
+    Layer("translucency", "light through ears and nose: the Eq. 3-4 glow, and the transmittance"),
     Layer("rim", "the rim light"),
     Layer("ao", "the ambient-occlusion factor (data)", data=True),
     Layer("shadow", "the shadow-map visibility of the key light (data)", data=True),
@@ -176,6 +196,36 @@ PRESETS: tuple[Preset, ...] = (
            {"env_diffuse_intensity": 0.2, "rim_intensity": 0.3}),
 )
 PRESET_NAMES = tuple(p.name for p in PRESETS)
+
+
+@dataclass(frozen=True)
+class Shading:
+    """A look: which techniques a way of shading skin switches on and off (the rest keep their state)."""
+
+    name: str
+    doc: str
+    techniques: dict
+
+
+# The paper's additive terms (the ramp, Campin's SSS, rim light, Eq. 1's colour and Eq. 3-4) add light a
+# path tracer does not see (docs/accuracy.md); the physical look swaps them for the skin's own optics.
+PAPER_TERMS = ("ramp", "backscatter", "sss", "translucency", "rim", "specular", "env-specular", "oren-nayar")
+PHYSICAL_TERMS = ("specular-physical", "fresnel-diffuse", "pre-integrated", "transmittance")
+SHADINGS: tuple[Shading, ...] = (
+    Shading("paper", "the paper's look (the default): every technique of §2-§5 at its default",
+            {t.name: t.default for t in TECHNIQUES if t.name in PAPER_TERMS + PHYSICAL_TERMS}),
+    Shading("physical", "the skin's own optics: the boundary's Fresnel specular over a Fresnel-weighted diffuse; "
+                        "the paper's additive terms off",
+            {**{name: False for name in PAPER_TERMS}, **{name: True for name in PHYSICAL_TERMS}}),
+)
+SHADING_NAMES = tuple(s.name for s in SHADINGS)
+
+
+def shading(name: str) -> Shading:
+    for s in SHADINGS:
+        if s.name == name:
+            return s
+    raise ParamError(f"unknown shading '{name}'{_suggest(name, SHADING_NAMES)}; known: {', '.join(SHADING_NAMES)}")
 
 PARAMETERS_BY_NAME = MappingProxyType({p.name: p for p in PARAMETERS})
 TECHNIQUES_BY_NAME = MappingProxyType({t.name: t for t in TECHNIQUES})
@@ -298,6 +348,11 @@ class Params:
 
     def techniques(self) -> dict[str, bool]:
         return dict(self._techniques)
+
+    def apply_shading(self, name: str) -> None:
+        """Switch the techniques of a look (params.SHADINGS) on and off."""
+        for technique_name, on in shading(name).techniques.items():
+            self.set_technique(technique_name, on)
 
     def apply_preset(self, name: str) -> None:
         for key, value in preset(name).values.items():

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DermisError
-from ..params import TECHNIQUES, Params
+from ..params import SHADINGS, TECHNIQUES, Params
 from .skin_media import MEDIA, SKIN1, realtime_albedo_map
 
 REFERENCE_KEY = "dermis_reference"  # the EXR header attribute holding the reference's description
@@ -62,6 +62,18 @@ MODES: tuple[Mode, ...] = (
     Mode("lambert+translucency", "Lambert with ear and nose translucency (Eq. 3-4) alone", {"translucency": True}),
     Mode("lambert+backscatter", "Lambert with backscattering (Eq. 1) alone", {"backscatter": True}),
     Mode("single-pass", "the paper's single pass: every default technique", {}, base="defaults"),
+    # the skin's own optics (params.SHADINGS["physical"]), term by term on Lambert with shadows, then whole
+    Mode("lambert+fresnel-specular", "Lambert, shadows, the boundary's Kelemen/Beckmann specular and its Fresnel "
+         "transmittance", {"shadows": True, "specular-physical": True, "fresnel-diffuse": True}),
+    Mode("pre-integrated", "that, with the pre-integrated skin diffuse from the profile",
+         {"shadows": True, "specular-physical": True, "fresnel-diffuse": True, "pre-integrated": True}),
+    Mode("pre-integrated+transmittance", "that, with transmittance through thin skin from the shadow maps",
+         {"shadows": True, "specular-physical": True, "fresnel-diffuse": True, "pre-integrated": True,
+          "transmittance": True}),
+    Mode("physical", "the physical look whole (--shading physical): the defaults with the paper's additive terms off",
+         next(shading.techniques for shading in SHADINGS if shading.name == "physical"), base="defaults"),
+    # last: a texture-space frame leaves this renderer's later single-pass frames dark under some lights
+    # (head-back; found while adding the modes above, not yet fixed), so it runs after every other mode
     Mode("texture-space", "the defaults, lit and blurred in texture space (section 6)", {}, base="defaults",
          pipeline="texture-space"),
 )

@@ -36,7 +36,7 @@ def _sh_rows(env_sh) -> np.ndarray:
 
 def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter: float, layer_index: int,
                shadow_matrices=(), shadow_texels=(), object_forward=(0.0, 0.0, 1.0), env_mean=(0, 0, 0, 0),
-               env_sh=None) -> bytes:
+               env_sh=None, skin_shape_mm=(1.0, 1.0, 1.0)) -> bytes:
     if len(lights) > MAX_LIGHTS:
         raise DermisError(f"the scene has {len(lights)} lights; dermis shades at most {MAX_LIGHTS}")
     vectors = np.zeros((MAX_LIGHTS, 4), np.float32)
@@ -45,6 +45,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         vectors[i] = (*light.vector, 1.0 if light.is_point else 0.0)
         radiance[i] = (*light.radiance, 0.0)
     shadows = _IDENTITIES.copy()
+    inverses = _IDENTITIES.copy()
     texels = np.zeros(4, np.float32)
     owners = np.full(4, -1.0, np.float32)  # x, y: the light each map belongs to; z: maps in use
     for i, light in enumerate(lights):
@@ -53,6 +54,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
     owners[2] = len(shadow_matrices)
     for slot, (matrix, texel) in enumerate(zip(shadow_matrices, shadow_texels)):
         shadows[slot] = matrix
+        inverses[slot] = np.linalg.inv(np.asarray(matrix, np.float64))
         texels[slot] = texel
     parts = [
         np.asarray(view_proj, np.float32).T.reshape(-1),  # std140 mat4 is column-major
@@ -67,5 +69,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         owners,
         _sh_rows(env_sh),
         np.linalg.inv(np.asarray(view_proj, np.float64)).astype(np.float32).T.reshape(-1),
+        np.transpose(inverses, (0, 2, 1)).reshape(-1),
+        np.array([*skin_shape_mm, 0.0], np.float32),
     ]
     return np.concatenate(parts).astype(np.float32).tobytes()

@@ -39,8 +39,8 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 # Texture units: the map kinds first, then the renderer's own textures.
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
-     "t_shadow_atlas", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
+    ("t_ramps", "t_pre_integrated", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
+     "t_shadow_atlas", "t_shadow_depth", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
@@ -49,6 +49,15 @@ FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post
 
 
 SAMPLE_COUNTS = (0, 1, 2, 4, 8, 16)  # MSAA sample counts GL drivers take
+
+
+def _skin_shape_mm(medium) -> tuple[float, float, float]:
+    """Christensen-Burley's shape length d per channel of the scene's skin, mm (the transmittance's falloff)."""
+    if medium is None:
+        from ..optics.medium import SKIN1 as medium
+    from ..optics.transmittance import skin_shape_length_mm
+
+    return tuple(float(v) for v in skin_shape_length_mm(medium))
 
 
 def check_size(size) -> tuple[int, int]:
@@ -195,6 +204,7 @@ class Renderer:
             environment = load_environment(scene.environment)
         self.set_environment(environment or default_environment())
         self._ramps = upload_ramps(self.ctx)
+        self._pre_integrated, self._pre_integrated_medium = None, None
         self.shadow_size = int(shadow_size)
         # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
         # only the maps in use instead of every map for every light (GLSL 3.3 cannot index samplers).
@@ -202,6 +212,8 @@ class Renderer:
         self._shadow_atlas.compare_func = "<="  # a sampler2DShadow: hardware comparison, bilinear PCF
         self._shadow_atlas.repeat_x = self._shadow_atlas.repeat_y = False
         self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
+        self._shadow_depth_sampler = self.ctx.sampler(repeat_x=False, repeat_y=False, compare_func="",
+                                                      filter=(self.ctx.NEAREST, self.ctx.NEAREST))
         self._params_ubo = self.ctx.buffer(reserve=uniforms.BLOCK_FLOATS * 4)
         self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._shadows_key = None  # the frame key the shadow atlas was drawn for
@@ -376,13 +388,35 @@ class Renderer:
     def own_unit(sampler: str) -> int:
         return _OWN_UNITS[sampler]
 
+    def _pre_integrated_table(self):
+        """The pre-integrated diffuse table of the scene's skin (optics.pre_integrated), made once per medium."""
+        medium = getattr(self.scene, "skin", None)
+        if medium is None:
+            from ..optics.medium import SKIN1 as medium
+        if self._pre_integrated is None or self._pre_integrated_medium != medium:
+            from ..optics.pre_integrated import medium_table
+
+            table = medium_table(medium)
+            if self._pre_integrated is not None:
+                self._pre_integrated.release()
+            h, w, _ = table.shape
+            self._pre_integrated = self.ctx.texture((w, h), 3, np.ascontiguousarray(table).tobytes(), dtype="f4")
+            self._pre_integrated.repeat_x = self._pre_integrated.repeat_y = False
+            self._pre_integrated_medium = medium
+        return self._pre_integrated
+
     def _bind_textures(self) -> None:
         for kind, unit in _MAP_UNITS.items():
             self._textures[kind].use(location=unit)
         self._packs.use()
         self._ramps.use(location=_OWN_UNITS["t_ramps"])
+        self._pre_integrated_table().use(location=_OWN_UNITS["t_pre_integrated"])
         self._env_radiance.use(location=_OWN_UNITS["t_env_radiance"])
         self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_atlas"])
+        # the same depths read as numbers, not compared: how deep the shaded point lies behind the
+        # light's first surface (transmittance)
+        self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_depth"])
+        self._shadow_depth_sampler.use(location=_OWN_UNITS["t_shadow_depth"])
 
     def _shadow_pass(self, projections) -> None:
         """PASS 1: depth from each shadowing light."""
@@ -408,8 +442,9 @@ class Renderer:
         if values != self._uploaded_values:
             self._params_ubo.write(uniforms.pack(params))
             self._uploaded_values = values
+        skin = getattr(self.scene, "skin", None)
         key = (self.scene.camera, self.scene.lights, self.size, params.enabled("shadows"), layer,
-               self.scene.units_per_meter, id(self.environment))
+               self.scene.units_per_meter, id(self.environment), skin)
         if key != self._frame_key:
             cam = self.camera()
             view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
@@ -418,7 +453,7 @@ class Renderer:
             self._frame_ubo.write(pack_frame(
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
-                env_mean=self._env_mean, env_sh=self._env_sh,
+                env_mean=self._env_mean, env_sh=self._env_sh, skin_shape_mm=_skin_shape_mm(skin),
             ))
             self._frame_key, self._projections = key, projections
         return self._projections
@@ -671,8 +706,8 @@ class Renderer:
         self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
-        owned += [t for t in (self._vertex_table, self._triangle_table) if t is not None]
-        owned += [self._shadow_fbo, self._shadow_atlas]
+        owned += [t for t in (self._vertex_table, self._triangle_table, self._pre_integrated) if t is not None]
+        owned += [self._shadow_fbo, self._shadow_atlas, self._shadow_depth_sampler]
         for obj in owned:
             obj.release()
         self._vaos.clear()

@@ -47,7 +47,9 @@ def layer_defines() -> str:
 
 def prelude() -> str:
     """What every program gets after its #version line: the parameter block and layer indices."""
-    return glsl_declaration() + "\n" + layer_defines()
+    from ..optics.pre_integrated import MAX_CURVATURE_PER_MM
+
+    return glsl_declaration() + "\n" + layer_defines() + f"\n#define MAX_CURVATURE_PER_MM {MAX_CURVATURE_PER_MM:.6f}"
 
 
 def pack(params: Params) -> bytes:

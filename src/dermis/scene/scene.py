@@ -107,6 +107,7 @@ def load_scene(
     preset: str | None = None,
     environment: str | Path | None = None,
     confine: str | Path | None = None,
+    shading: str | None = None,
 ) -> Scene:
     """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
 
@@ -116,6 +117,8 @@ def load_scene(
     loaded by the renderer. ``confine``: a folder that every file a scene file names (its mesh, maps,
     environment, and the files a glTF or OBJ refers to) must resolve inside, for scene files from
     someone else; the caller's own arguments (``source``, ``maps``, ``environment``) are not confined.
+    ``shading`` names a look (params.SHADINGS: ``paper``, the default, or ``physical``); it overrides a
+    scene file's ``shading``, and a scene file's [techniques] override both.
     Without ``units_per_meter`` from the caller or the scene file, a mesh file's units are estimated
     from the head's size (dermis.scene.units) and a notice says so.
     """
@@ -175,6 +178,8 @@ def load_scene(
         if preset is not None:
             params.apply_preset(preset)
             lights = LIGHT_RIGS[preset_spec(preset).rig]
+        if shading is not None or "shading" in settings:
+            params.apply_shading(shading or settings["shading"])
         for name, value in settings["params"].items():
             params[name] = value
         for name, on in settings["techniques"].items():

@@ -24,7 +24,7 @@ MAX_SCENE_BYTES = 1 << 20  # a scene file is a few hundred bytes; a megabyte is 
 MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
 
 TOP_KEYS = ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
-            "params", "techniques", "skin")
+            "params", "techniques", "skin", "shading")
 CAMERA_KEYS = ("view", "fov", "position", "target")
 LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "shadows", "space")
 MAP_KEYS = ("path", "color_space")
@@ -202,6 +202,10 @@ def scene_file_settings(path: Path, confine=None) -> dict:
         if len(entries) > MAX_LIGHTS:
             raise DermisError(f"{where('lights')}: {len(entries)} lights; dermis shades at most {MAX_LIGHTS}")
         settings["lights"] = tuple(_light(e, f"{path} [[lights]] #{i + 1}") for i, e in enumerate(entries))
+    if "shading" in data:  # a look (params.SHADINGS): its switches come before [techniques]
+        from ..params import SHADING_NAMES
+
+        settings["shading"] = text(data["shading"], where("shading"), SHADING_NAMES)
     if "skin" in data:  # the skin's scattering coefficients (dermis.optics.medium)
         from ..optics.medium import medium_from_table
 

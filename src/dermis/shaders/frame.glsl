@@ -17,6 +17,8 @@ layout(std140) uniform Frame {
     vec4 u_shadow_light;                    // x, y: the light shadow map 0, 1 belongs to; z: maps in use
     vec4 u_env_sh[9];                       // rgb: SH9 of the environment's E(n)/pi (cosine-convolved)
     mat4 u_inv_view_proj;                   // clip -> world: the view rays of a visibility buffer's pixels
+    mat4 u_shadow_inverse[MAX_SHADOW_MAPS]; // [0, 1]^3 of each shadow map -> world (transmittance's depths)
+    vec4 u_skin_shape_mm;                   // rgb: the skin profile's shape length d per channel, mm
 };
 
 int light_count() { return int(u_scene.y); }

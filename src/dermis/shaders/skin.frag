@@ -10,6 +10,9 @@
 #include "skin_environment.glsl"
 #include "skin_shadow.glsl"
 #include "skin_specular.glsl"
+#include "skin_specular_physical.glsl"
+#include "skin_pre_integrated.glsl"
+#include "skin_transmittance.glsl"
 #include "skin_sss_campin.glsl"
 #include "skin_translucency.glsl"
 #include "skin_rim.glsl"
@@ -82,6 +85,14 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
         visibility[i] = shadow_visibility(slot, v_world_pos, N_geom, light_direction(i, v_world_pos, E));
     }
 #endif
+    // how deep each shadowing light's first surface lies before this point, mm (transmittance)
+    float thickness_mm[MAX_LIGHTS] = float[MAX_LIGHTS](1e6, 1e6, 1e6, 1e6);
+#ifdef TECH_TRANSMITTANCE
+    for (int slot = 0; slot < shadow_count(); ++slot) {
+        thickness_mm[shadow_light(slot)] = shadow_map_thickness(slot, v_world_pos, N_geom, 2.0 * u_shadow_texel[slot])
+                                           * 1000.0 / u_scene.x;
+    }
+#endif
     float lit = 0.0, total = 1e-6;
     for (int i = 0; i < light_count(); ++i) {
         vec3 E;
@@ -126,8 +137,21 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     tmap = translucency_map(normalize(u_object_forward.xyz), V, masks.r, masks.g);
 #endif
 
+#ifdef TECH_SPECULAR_PHYSICAL
+    // the oiliness map (neutral 0.25) scales the lobe's strength and, oilier, smooths it a little
+    float oil = oiliness / 0.25;
+    float spec_m = u_spec_roughness * mix(1.15, 0.85, clamp(oiliness * 2.0, 0.0, 1.0));
+    float spec_rho = u_spec_strength * min(oil, 4.0);
+#endif
+    float NoV = max(dot(N, V), 0.0);
+#ifdef TECH_PRE_INTEGRATED
+    float curvature = surface_curvature_per_mm(s.normal_dx, s.normal_dy, s.world_pos_dx, s.world_pos_dy, u_scene.x)
+                      * u_curvature_scale;
+#endif
+
     // --- direct light
     vec3 direct = vec3(0.0), spec = vec3(0.0), sweat = vec3(0.0), glow = vec3(0.0), light_level = vec3(0.0);
+    vec3 spec_physical = vec3(0.0), transmitted = vec3(0.0);
     float key_visibility = 1.0;
     for (int i = 0; i < light_count(); ++i) {
         vec3 E;
@@ -141,20 +165,34 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
 #else
         float d = diffuse_lambert(NoL);
 #endif
-#ifdef TECH_RAMP
+#if defined(TECH_PRE_INTEGRATED)
+        // the blurred normal carries the wrap (its detail is what the profile blurs away); shadows
+        // multiply, as FaceWorks does without its penumbra table
+        vec3 response = diffuse_pre_integrated(t_pre_integrated, dot(N_blurred, L), curvature,
+                                               MAX_CURVATURE_PER_MM) * vis;
+#elif defined(TECH_RAMP)
         vec3 response = diffuse_ramp(t_ramps, ramp_coordinate(NoL > 0.0 ? d : NoL, vis), u_ramp_outdoor,
                                      d * vis, u_ramp_strength);
 #else
         vec3 response = vec3(d * vis);
 #endif
+#ifdef TECH_FRESNEL_DIFFUSE
+        response *= fresnel_transmittance(NoL, NoV, u_boundary_f0);
+#endif
         direct += E * response;
         vec3 H = normalize(L + V);
         float NoH = dot(N_spec, H), NoLs = dot(N_spec, L);
-#ifdef TECH_SPECULAR
+#ifdef TECH_SPECULAR_PHYSICAL
+        spec_physical += E * vis * specular_dual_lobe(N_spec, L, V, spec_m, vec2(u_lobe_roughness_0, u_lobe_roughness_1),
+                                                      u_lobe_mix, spec_rho, u_boundary_f0);
+#elif defined(TECH_SPECULAR)
         spec += E * vis * specular_oily(NoH, NoLs, u_specular_power, oiliness, u_specular_tint);
 #endif
         sweat += E * vis * specular_perspiration(NoH, NoLs, beads, u_sweat_power);
         glow += E * translucency_factor(V, L, tmap);
+#ifdef TECH_TRANSMITTANCE
+        transmitted += E * transmitted_light(thickness_mm[i], u_skin_shape_mm.rgb, N, L);
+#endif
     }
 
     // --- environment and ambient light (indirect: occluded by AO)
@@ -163,6 +201,11 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
         env_diffuse(sh9_irradiance(u_env_sh, N), u_env_mean.rgb, u_env_contrast, u_env_saturation);
 #else
     vec3 indirect = vec3(u_ambient);
+#endif
+#ifdef TECH_FRESNEL_DIFFUSE
+    // light entering from the whole hemisphere: Schlick's F averaged over cosine-weighted directions is
+    // F0 + (1 - F0) / 21; out toward the eye at N.V
+    indirect *= (1.0 - (u_boundary_f0 + (1.0 - u_boundary_f0) / 21.0)) * (1.0 - fresnel_schlick(NoV, u_boundary_f0));
 #endif
     vec3 light = direct * diffuse_map_factor(roughness, u_diffuse_map_strength) / PI + indirect * occlusion;
 #ifdef TS_FINAL
@@ -175,10 +218,19 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     vec3 diffuse = albedo * light;
 
     vec3 specular = vec3(0.0);
-#ifdef TECH_SPECULAR
+#ifdef TECH_SPECULAR_PHYSICAL
+    specular += spec_physical;
+    // split sum [Karis 2013]: the prefiltered cube at the mip whose lobe is as wide as the reflected
+    // Beckmann lobe (about 2m radians; a level of s texels a side blurs by pi / (4 s) radians,
+    // bake/environment.py), times the lobe's directional albedo
+    vec3 R_phys = reflect(-V, N_spec);
+    float lod = max(log2(8.0 * spec_m * float(textureSize(t_env_radiance, 0).x) / PI), 0.0);
+    vec2 ab = env_brdf_approx(max(dot(N_spec, V), 0.0), sqrt(spec_m));
+    specular += spec_rho * occlusion * textureLod(t_env_radiance, R_phys, lod).rgb * (u_boundary_f0 * ab.x + ab.y);
+#elif defined(TECH_SPECULAR)
     specular += spec * u_specular_intensity;
 #endif
-#ifdef TECH_ENV_SPECULAR
+#if defined(TECH_ENV_SPECULAR) && !defined(TECH_SPECULAR_PHYSICAL)
     vec3 R = reflect(-V, N_spec);
     specular += u_env_specular_intensity * oiliness * occlusion * u_specular_tint *
         env_reflection(t_env_radiance, R, u_env_specular_blur, vec3(u_env_mean.a), u_env_specular_contrast);
@@ -200,6 +252,9 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
 #ifdef TECH_TRANSLUCENCY
     translucency = sss_map * (glow * u_translucency_intensity / PI
                               + u_translucency_env * tmap * textureLod(t_env_radiance, -V, 2.0).rgb);
+#endif
+#ifdef TECH_TRANSMITTANCE
+    translucency += albedo * transmitted * u_transmittance_intensity / PI;
 #endif
     vec3 rim = vec3(0.0);
 #ifdef TECH_RIM
@@ -244,6 +299,8 @@ void main() {
     s.world_pos_dy = dFdy(v_world_pos);
     s.uv_dx = vec2(0.0);
     s.uv_dy = vec2(0.0);
+    s.normal_dx = dFdx(v_normal);
+    s.normal_dy = dFdy(v_normal);
     shade_skin(s, out_color, out_aux);
 }
 #endif

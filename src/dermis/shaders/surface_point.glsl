@@ -10,6 +10,8 @@ struct SurfacePoint {
     vec3 world_pos_dy;
     vec2 uv_dx;           // change of uv to the next pixel right / up (texture filtering)
     vec2 uv_dy;
+    vec3 normal_dx;       // change of the interpolated normal to the next pixel right / up (curvature)
+    vec3 normal_dy;
 };
 
 // Map lookups in shade_skin: implicit derivatives when drawing forward; explicit ones from the

@@ -56,6 +56,8 @@ SurfacePoint reconstruct_surface_point(int triangle, vec2 frag, vec2 size) {
     s.world_pos_dy = e1 * by.x + e2 * by.y;
     s.uv_dx = (uv1 - uv0) * bx.x + (uv2 - uv0) * bx.y;
     s.uv_dy = (uv1 - uv0) * by.x + (uv2 - uv0) * by.y;
+    s.normal_dx = (b[1].xyz - b[0].xyz) * bx.x + (b[2].xyz - b[0].xyz) * bx.y;
+    s.normal_dy = (b[1].xyz - b[0].xyz) * by.x + (b[2].xyz - b[0].xyz) * by.y;
     return s;
 }
 

@@ -309,6 +309,12 @@ class Viewer:
         self.status = f"preset {name}: {spec.doc}"
         self.changed()
 
+    def apply_shading(self, name: str) -> None:
+        """Switch to a look (params.SHADINGS): the paper's techniques or the skin's own optics."""
+        self.params.apply_shading(name)
+        self.status = f"{name} look"
+        self.changed()
+
     def reset_lights(self) -> None:
         self.renderer.scene.lights = self._scene_lights
         self.changed()

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from imgui_bundle import imgui
 
-from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, TECHNIQUES, Parameter
+from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, SHADINGS, TECHNIQUES, Parameter
 from ..render.texture_space import MAX_TS_SIZE, MIN_TS_SIZE
 from .camera import VIEW_ORDER
 
@@ -27,7 +27,7 @@ GREY = imgui.ImVec4(0.65, 0.65, 0.65, 1.0)
 
 @dataclass(frozen=True)
 class Control:
-    """One generated control: ``kind`` is slider, color, technique, layer, pipeline or preset."""
+    """One generated control: ``kind`` is slider, color, technique, layer, pipeline, preset or shading."""
 
     kind: str
     name: str
@@ -44,6 +44,7 @@ def controls() -> tuple[Control, ...]:
         *(Control("layer", layer.name, layer.doc) for layer in LAYERS),
         *(Control("pipeline", name) for name in PIPELINES),
         *(Control("preset", p.name, p.doc) for p in PRESETS),
+        *(Control("shading", sh.name, sh.doc) for sh in SHADINGS),
         *(parameter_control(p) for p in PARAMETERS),
         *(Control("technique", t.name, t.doc) for t in TECHNIQUES),
     )
@@ -188,6 +189,14 @@ class Panel:
             self._record("preset", p.name)
             if imgui.is_item_hovered():
                 imgui.set_tooltip(p.doc)
+        imgui.text("look:")
+        for sh in SHADINGS:  # the paper's techniques or the skin's own optics (params.SHADINGS)
+            imgui.same_line()
+            if imgui.button(f"{sh.name} look"):
+                v.apply_shading(sh.name)
+            self._record("shading", sh.name)
+            if imgui.is_item_hovered():
+                imgui.set_tooltip(sh.doc)
         key = v.key_light()
         if key is None:
             imgui.text_colored(GREY, "the scene has no lights")

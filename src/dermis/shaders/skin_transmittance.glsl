@@ -1,0 +1,33 @@
+// Transmittance through thin skin [Jimenez, Whelan, Sundstedt & Gutierrez 2010; FaceWorks' deep scatter]:
+// how deep the shaded point lies behind the light's first surface, from the shadow map, and how much
+// of the light the skin's profile carries through that thickness. No masks needed: an ear lit from
+// behind glows, a nose the head hides from the light stays dark.
+#include "frame.glsl"
+
+uniform sampler2D t_shadow_depth;     // the shadow atlas' depths as numbers (no comparison)
+
+// T(s) / A per channel for a thickness of s mm [Christensen & Burley 2015 integrated over the exit plane,
+// optics/transmittance.py]: e^(-s/d) / 4 + 3 e^(-s/(3d)) / 4. Multiplied by the irradiance, the albedo,
+// the wrap and 1 / pi.
+vec3 transmittance_profile(float s_mm, vec3 d_mm) {
+    vec3 d = max(d_mm, vec3(1e-4));
+    return 0.25 * exp(-s_mm / d) + 0.75 * exp(-s_mm / (3.0 * d));
+}
+
+// The distance, in world units, from the light's first surface in shadow map `slot` to the point p,
+// taken `inset` world units inside along the geometric normal (so the point's own surface does not
+// count as the first one): the depth read at the point's place in the map, carried back to world space.
+float shadow_map_thickness(int slot, vec3 p, vec3 N_geom, float inset) {
+    vec3 q = p - N_geom * inset;
+    vec4 c = u_shadow_matrix[slot] * vec4(q, 1.0);
+    c.xyz /= c.w;
+    float depth = texture(t_shadow_depth, vec2((c.x + float(slot)) / float(MAX_SHADOW_MAPS), c.y)).r;
+    vec4 first = u_shadow_inverse[slot] * vec4(c.xy, min(depth, c.z), 1.0);
+    return length(q - first.xyz / first.w);
+}
+
+// Light through the skin from behind, as Jimenez et al. wrap it: T(s) times saturate(0.3 + N.(-L)).
+// Multiplied by the irradiance, the albedo and 1 / pi.
+vec3 transmitted_light(float s_mm, vec3 d_mm, vec3 N, vec3 L) {
+    return transmittance_profile(s_mm, d_mm) * clamp(0.3 - dot(N, L), 0.0, 1.0);
+}

@@ -1,0 +1,170 @@
+"""The physical look's diffuse and transmittance terms (pre-integrated skin, transmittance through thin
+skin) on the GPU against NumPy, their tables against their integrals, and what they do on whole heads:
+ears lit from behind glow without any mask, a nose the head hides from the light stays dark."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dermis.optics.medium import SKIN1, SKIN2
+from dermis.optics.pre_integrated import MAX_CURVATURE_PER_MM, medium_table, ring_integral
+from dermis.optics.transmittance import skin_shape_length_mm, transmittance
+from dermis.render.renderer import Renderer
+from dermis.scene.scene import load_scene
+from gpu_terms import eval_glsl
+
+RNG = np.random.default_rng(5)
+SIZE = (128, 128)
+
+
+# --- the tables and profiles against their integrals (NumPy) ---------------------------------------------
+
+def test_pre_integrated_flat_skin_is_lambert_and_curved_skin_wraps_red():
+    table = medium_table(SKIN1)
+    n_dot_l = (np.arange(table.shape[1]) + 0.5) / table.shape[1] * 2 - 1
+    np.testing.assert_allclose(table[0], np.maximum(n_dot_l, 0)[:, None] * np.ones(3), atol=1e-6)
+    # a radius of 100 m is flat: the ring integral gives Lambert back
+    far = ring_integral(n_dot_l, np.full_like(n_dot_l, 200.0), lambda r: np.exp(-r / np.array([10.0, 5.0, 3.0])) / r)
+    np.testing.assert_allclose(far, np.maximum(n_dot_l, 0)[:, None] * np.ones(3), atol=5e-3)
+    terminator = table[-1, table.shape[1] // 2]  # N.L just above 0 on the tightest curve
+    assert terminator[0] > terminator[1] > terminator[2] > n_dot_l[table.shape[1] // 2]  # red reaches furthest
+    assert (table >= 0).all() and (table <= 1.0 + 1e-6).all()
+
+
+@pytest.mark.parametrize("medium", [SKIN1, SKIN2])
+def test_transmittance_is_the_profile_beyond_the_thickness(medium):
+    """T(s) = int R(sqrt(s^2 + r^2)) 2 pi r dr over the exit plane, numerically, with Burley's R."""
+    from dermis.optics.burley import profile_per_mm2
+
+    d = skin_shape_length_mm(medium)
+    r = np.geomspace(1e-5, 400.0, 200001)[:, None]
+    for s in (0.5, 2.0, 6.0):
+        integrand = profile_per_mm2(np.sqrt(s * s + r * r), 1.0, d) * 2 * np.pi * r
+        numeric = np.trapezoid(integrand, r[:, 0], axis=0)
+        np.testing.assert_allclose(transmittance(s, d), numeric, rtol=2e-3)
+    assert np.all(np.diff(transmittance(np.array([[0.0], [1.0], [3.0]]), d), axis=0) < 0)
+
+
+# --- the GLSL terms against NumPy (float target) -----------------------------------------------------
+
+def test_diffuse_pre_integrated_lookup(ctx):
+    table = medium_table(SKIN1)
+    h, w, _ = table.shape
+    texture = ctx.texture((w, h), 3, np.ascontiguousarray(table).tobytes(), dtype="f4")
+    texture.repeat_x = texture.repeat_y = False
+    i, j = RNG.integers(0, w, 400), RNG.integers(0, h, 400)
+    n_dot_l = (i + 0.5) / w * 2 - 1
+    curvature = j / (h - 1) * MAX_CURVATURE_PER_MM
+    body = "result = vec4(diffuse_pre_integrated(t_pre_integrated, a.x, a.y, MAX_CURVATURE_PER_MM), 0.0);"
+    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {"a": np.stack([n_dot_l, curvature], 1)},
+                    {"t_pre_integrated": texture})
+    texture.release()
+    np.testing.assert_allclose(gpu[:, :3], table[j, i], rtol=1e-4, atol=1e-5)  # texel centres: the table itself
+
+
+def test_surface_curvature_per_mm(ctx):
+    n = 500
+    ndx, ndy, pdx, pdy = (RNG.normal(size=(n, 3)) * s for s in (0.01, 0.01, 0.002, 0.002))
+    units = RNG.uniform(1.0, 100.0, n)
+    body = "result = vec4(surface_curvature_per_mm(a.xyz, b.xyz, c.xyz, d.xyz, e.x));"
+    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {"a": ndx, "b": ndy, "c": pdx, "d": pdy, "e": units[:, None]})
+    turn = np.sqrt((ndx**2).sum(1) + (ndy**2).sum(1))
+    along = np.sqrt((pdx**2).sum(1) + (pdy**2).sum(1))
+    np.testing.assert_allclose(gpu[:, 0], turn / along * units / 1000.0, rtol=1e-4)
+    # a sphere of radius 5 mm: the normal turns by dP / radius
+    sphere = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {
+        "a": [[0.1, 0, 0]], "b": [[0, 0.1, 0]], "c": [[0.5, 0, 0]], "d": [[0, 0.5, 0]], "e": [[1000.0]]})
+    assert sphere[0, 0] == pytest.approx(0.2, rel=1e-5)
+
+
+def test_transmittance_profile_and_wrap(ctx):
+    n = 600
+    s = RNG.uniform(0.0, 12.0, n)
+    d = RNG.uniform(0.2, 2.0, (n, 3))
+    N = RNG.normal(size=(n, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    L = RNG.normal(size=(n, 3))
+    L /= np.linalg.norm(L, axis=1, keepdims=True)
+    gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmittance_profile(a.x, d.xyz), 0.0);",
+                    {"a": s[:, None], "d": d})
+    np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d), rtol=1e-4, atol=1e-7)
+    gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmitted_light(a.x, d.xyz, nn.xyz, ll.xyz), 0.0);",
+                    {"a": s[:, None], "d": d, "nn": N, "ll": L})
+    wrap = np.clip(0.3 - (N * L).sum(1), 0, 1)[:, None]
+    np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d) * wrap, rtol=1e-4, atol=1e-7)
+
+
+# --- whole heads -----------------------------------------------------------------------------------------
+
+def _physical(scene, preset="backlit", view="front", masks=False):
+    scene = load_scene(scene, preset=preset) if not hasattr(scene, "mesh") else scene
+    maps = {k: v for k, v in scene.maps.items() if masks or k not in ("ear-mask", "nose-mask")}
+    params = scene.params.copy()
+    params.apply_shading("physical")
+    return replace(scene, maps=maps, params=params, camera=replace(scene.camera, view=view))
+
+
+def _glow(scene, ctx):
+    """The translucency layer's light (summed over channels, covered pixels only) and the coverage."""
+    with Renderer(scene, size=SIZE, ctx=ctx) as renderer:
+        image = renderer.render(layer="translucency", encoding="linear")
+    covered = image[..., 3] > 0.999
+    return image[..., :3].sum(axis=2) * covered, covered
+
+
+@pytest.fixture(scope="module", params=["default", "lee-perry-smith"])
+def head(request, lps_scene_file):
+    return None if request.param == "default" else lps_scene_file
+
+
+def test_back_lit_ears_glow_without_masks(head, ctx):
+    scene = _physical(load_scene(head, preset="backlit"))
+    assert "ear-mask" not in scene.maps and "nose-mask" not in scene.maps
+    glow, covered = _glow(scene, ctx)
+    lit = glow[glow > 0]
+    assert lit.size and np.percentile(lit, 99) > 0.05, "nothing glows"
+    # the glow sits at the sides of the head (the ears), not in its middle (the face, the nose): where
+    # it is brightest, it lies in the outer part of the silhouette's row
+    ys, xs = np.nonzero(glow > 0.5 * glow.max())
+    side = []
+    for y, x in zip(ys, xs):
+        row = np.nonzero(covered[y])[0]
+        mid, half = (row.min() + row.max()) / 2, max((row.max() - row.min()) / 2, 1)
+        side.append(abs(x - mid) / half)
+    assert np.median(side) > 0.6, np.median(side)
+
+
+def test_a_nose_the_head_hides_stays_dark(head, ctx):
+    """Lit from straight behind, the nose lies behind the whole head: no light comes through it (the
+    paper's Eq. 4 lights it regardless)."""
+    glow, _ = _glow(_physical(load_scene(head, preset="backlit")), ctx)
+    h, w = glow.shape
+    nose = glow[int(0.35 * h):int(0.65 * h), int(0.4 * w):int(0.6 * w)]
+    assert nose.max() < 0.02 * max(glow.max(), 1e-6) + 1e-4, (nose.max(), glow.max())
+
+
+def test_transmittance_needs_no_mask_and_is_off_in_the_paper_look(ctx):
+    scene = load_scene(preset="backlit")
+    assert not scene.params.enabled("transmittance")  # the paper's look stays the default
+    with Renderer(scene, size=(64, 64), ctx=ctx) as renderer:
+        paper = renderer.render(encoding="linear")
+        scene.params.apply_shading("physical")
+        physical = renderer.render(encoding="linear")
+        scene.params.apply_shading("paper")
+        again = renderer.render(encoding="linear")
+    np.testing.assert_array_equal(paper, again)
+    assert np.abs(physical - paper).max() > 0.05
+
+
+# --- goldens ------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("preset", ["three-point", "backlit"])
+def test_physical_look_goldens(head, ctx, golden, preset):
+    scene = load_scene(head, preset=preset)
+    scene.params.apply_shading("physical")
+    with Renderer(scene, size=SIZE, ctx=ctx) as renderer:
+        name = "default-head" if head is None else "lee-perry-smith"
+        golden.check(f"{name}-physical-{preset}", renderer.render())
