@@ -18,11 +18,11 @@ The coefficients a :class:`SkinMedium` holds are the ones light sees (after ``mf
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..checked_values import number, shown, triple, type_name
 from ..errors import DermisError
 from .reflectance import ETA_SKIN, dipole_rd, transport_rd
 
@@ -115,34 +115,8 @@ ETA_RANGE = (1.0, 3.0)
 MFP_SCALE_RANGE = (1e-3, 1e3)
 
 
-def _kind(value) -> str:
-    return {bool: "true/false", int: "an integer", float: "a number", str: "text", list: "a list",
-            dict: "a table"}.get(type(value), type(value).__name__)
-
-
-def _shown(value) -> str:
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**15:
-        return "a very large integer"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _number(value, where: str, lo: float, hi: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise DermisError(f"{where}: expected a number, got {_kind(value)} {_shown(value)}")
-    try:
-        x = float(value)
-    except OverflowError:
-        raise DermisError(f"{where}: {_shown(value)} is too large; expected a number in [{lo:g}, {hi:g}]") from None
-    if not math.isfinite(x) or not lo <= x <= hi:
-        raise DermisError(f"{where} = {x:g} is out of range [{lo:g}, {hi:g}]")
-    return x
-
-
 def _rgb(value, where: str, lo: float, hi: float) -> tuple[float, float, float]:
-    if not isinstance(value, list) or len(value) != 3:
-        raise DermisError(f"{where}: expected three numbers [r, g, b], got {_kind(value)} {_shown(value)}")
-    return tuple(_number(v, f"{where}[{i}]", lo, hi) for i, v in enumerate(value))
+    return triple(value, where, lo, hi, "r, g, b")
 
 
 def medium_from_table(table: dict, where: str) -> SkinMedium:
@@ -154,7 +128,7 @@ def medium_from_table(table: dict, where: str) -> SkinMedium:
     ``mfp_scale`` (default 1) apply to either.
     """
     if not isinstance(table, dict):
-        raise DermisError(f"{where}: expected a table ([skin] or {{ ... }}), got {_kind(table)} {_shown(table)}")
+        raise DermisError(f"{where}: expected a table ([skin] or {{ ... }}), got {type_name(table)} {shown(table)}")
     unknown = sorted(str(k) for k in table if k not in SKIN_KEYS)
     if unknown:
         raise DermisError(f"{where}: unknown key(s) {', '.join(k[:40] for k in unknown[:5])}; known: {', '.join(SKIN_KEYS)}")
@@ -175,11 +149,11 @@ def medium_from_table(table: dict, where: str) -> SkinMedium:
     else:
         name = table.get("medium", "skin1")
         if not isinstance(name, str):
-            raise DermisError(f"{where}.medium: expected one of {', '.join(MEDIA)}, got {_kind(name)} {_shown(name)}")
+            raise DermisError(f"{where}.medium: expected one of {', '.join(MEDIA)}, got {type_name(name)} {shown(name)}")
         if name not in MEDIA:
             raise DermisError(f"{where}.medium: '{name[:60]}' is not one of {', '.join(MEDIA)}")
         base = MEDIA[name]
-    eta = _number(table["eta"], f"{where}.eta", *ETA_RANGE) if "eta" in table else base.eta
+    eta = number(table["eta"], f"{where}.eta", *ETA_RANGE) if "eta" in table else base.eta
     scale = _rgb(table["mfp_scale"], f"{where}.mfp_scale", *MFP_SCALE_RANGE) if "mfp_scale" in table else (1.0, 1.0, 1.0)
     if scale != (1.0, 1.0, 1.0):
         for i, (s, a) in enumerate(zip(base.sigma_s_prime, base.sigma_a)):

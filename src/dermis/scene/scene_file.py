@@ -8,10 +8,10 @@ checked before anything uses it, with one line naming the file and the key. Unkn
 
 from __future__ import annotations
 
-import math
 import tomllib
 from pathlib import Path
 
+from ..checked_values import boolean, number, shown as _show, table, text, triple, type_name as _type_name
 from ..errors import DermisError
 from ..user_paths import confined, read_capped
 from .camera import CameraSpec, check_view
@@ -30,19 +30,6 @@ LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "shadows", 
 MAP_KEYS = ("path", "color_space")
 
 
-def _type_name(value) -> str:
-    return {bool: "true/false", int: "an integer", float: "a number", str: "text", list: "a list",
-            dict: "a table"}.get(type(value), type(value).__name__)
-
-
-def _show(value) -> str:
-    """A value for an error line: short, whatever it is (a 5,000-digit integer prints as its size)."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**15:
-        return f"an integer of {len(str(abs(value))) if abs(value) < 10**4000 else 'thousands of'} digits"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
 class _Where:
     """The file and key an error names."""
 
@@ -53,50 +40,8 @@ class _Where:
         return f"{self.path}: {key}"
 
 
-def number(value, where: str, lo: float, hi: float) -> float:
-    """A finite number in [lo, hi]; text, true/false, lists and integers too large for a float are refused."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise DermisError(f"{where}: expected a number, got {_type_name(value)} {_show(value)}")
-    try:
-        x = float(value)
-    except OverflowError:
-        raise DermisError(f"{where}: {_show(value)} is too large; expected a number in [{lo:g}, {hi:g}]") from None
-    if not math.isfinite(x) or not lo <= x <= hi:
-        shown = f"{x:g}" if not math.isfinite(x) or float(f"{x:g}") == x else repr(x)
-        raise DermisError(f"{where} = {shown} is out of range [{lo:g}, {hi:g}]")
-    return x
-
-
 def vec3(value, where: str, lo: float = -MAX_COORDINATE, hi: float = MAX_COORDINATE) -> tuple[float, float, float]:
-    if not isinstance(value, list) or len(value) != 3:
-        raise DermisError(f"{where}: expected three numbers [x, y, z], got {_type_name(value)} {_show(value)}")
-    return tuple(number(v, f"{where}[{i}]", lo, hi) for i, v in enumerate(value))
-
-
-def text(value, where: str, choices: tuple[str, ...] | None = None) -> str:
-    if not isinstance(value, str):
-        expect = f"one of {', '.join(choices)}" if choices else "text"
-        raise DermisError(f"{where}: expected {expect}, got {_type_name(value)} {_show(value)}")
-    if choices is not None and value not in choices:
-        raise DermisError(f"{where}: '{value[:60]}' is not one of {', '.join(choices)}")
-    return value
-
-
-def boolean(value, where: str) -> bool:
-    if not isinstance(value, bool):
-        raise DermisError(f"{where}: expected true or false, got {_type_name(value)} {_show(value)}")
-    return value
-
-
-def table(value, where: str, keys: tuple[str, ...] | None = None) -> dict:
-    if not isinstance(value, dict):
-        raise DermisError(f"{where}: expected a table ([{where.rsplit(' ', 1)[-1]}] or {{ ... }}), "
-                          f"got {_type_name(value)} {_show(value)}")
-    if keys is not None:
-        unknown = sorted(set(value) - set(keys))
-        if unknown:
-            raise DermisError(f"{where}: unknown key(s) {', '.join(k[:40] for k in unknown[:5])}; known: {', '.join(keys)}")
-    return value
+    return triple(value, where, lo, hi)
 
 
 def file_path(value, base: Path, where: str, confine) -> Path:
