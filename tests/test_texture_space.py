@@ -216,3 +216,23 @@ def test_a_raster_floor_frame_leaves_nothing_behind(ctx):
         renderer.floor = False
         after = renderer.render(layer="texture-space-blurred", pipeline="texture-space", ts_size=128)
     np.testing.assert_array_equal(after, clean)
+
+
+def test_frames_do_not_depend_on_the_pipeline_drawn_before(ctx):
+    """A texture-space frame after a single-pass one on the same renderer, and a single-pass frame after
+    that, equal fresh renders (the texture-space light pass once set its viewport before binding its
+    target, and moderngl kept it on the previous frame's output target: later frames drew a corner)."""
+    import numpy as np
+
+    from dermis.render.renderer import Renderer
+    from dermis.scene.scene import load_scene
+
+    scene = load_scene(preset="backlit")
+    with Renderer(scene, size=(96, 96), samples=0, ctx=ctx) as fresh:
+        ts_alone = fresh.render(encoding="linear", pipeline="texture-space", ts_size=256)
+    with Renderer(scene, size=(96, 96), samples=0, ctx=ctx) as renderer:
+        single = renderer.render(encoding="linear")
+        ts_after = renderer.render(encoding="linear", pipeline="texture-space", ts_size=256)
+        single_after = renderer.render(encoding="linear")
+    np.testing.assert_array_equal(ts_after, ts_alone)
+    np.testing.assert_array_equal(single_after, single)

@@ -62,6 +62,8 @@ MODES: tuple[Mode, ...] = (
     Mode("lambert+translucency", "Lambert with ear and nose translucency (Eq. 3-4) alone", {"translucency": True}),
     Mode("lambert+backscatter", "Lambert with backscattering (Eq. 1) alone", {"backscatter": True}),
     Mode("single-pass", "the paper's single pass: every default technique", {}, base="defaults"),
+    Mode("texture-space", "the defaults, lit and blurred in texture space (section 6)", {}, base="defaults",
+         pipeline="texture-space"),
     # the skin's own optics (params.SHADINGS["physical"]), term by term on Lambert with shadows, then whole
     Mode("lambert+fresnel-specular", "Lambert, shadows, the boundary's Kelemen/Beckmann specular and its Fresnel "
          "transmittance", {"shadows": True, "specular-physical": True, "fresnel-diffuse": True}),
@@ -72,10 +74,6 @@ MODES: tuple[Mode, ...] = (
           "transmittance": True}),
     Mode("physical", "the physical look whole (--shading physical): the defaults with the paper's additive terms off",
          next(shading.techniques for shading in SHADINGS if shading.name == "physical"), base="defaults"),
-    # last: a texture-space frame leaves this renderer's later single-pass frames dark under some lights
-    # (head-back; found while adding the modes above, not yet fixed), so it runs after every other mode
-    Mode("texture-space", "the defaults, lit and blurred in texture space (section 6)", {}, base="defaults",
-         pipeline="texture-space"),
 )
 MODE_NAMES = tuple(m.name for m in MODES)
 

@@ -600,6 +600,7 @@ class Renderer:
                 targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
                 for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
                     fbo.use()
+                    ctx.viewport = (0, 0, *self.size)
                     hdr.use(location=_OWN_UNITS["t_hdr"])
                     set_uniform(blur, "u_direction", direction)
                     self._fullscreen(blur)
@@ -610,6 +611,7 @@ class Renderer:
         out = targets.output["f1" if encoding == "srgb" else "f4"]
         with self._pass("output"):
             out.use()
+            ctx.viewport = (0, 0, *self.size)  # the target's own, whatever an earlier pass set
             # shaded from the visibility buffer, only the covered cells hold anything: the rest is
             # the background, which a clear writes exactly as the shader would (alpha 0)
             over_cells = visibility and not post_blur

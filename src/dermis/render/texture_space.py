@@ -62,9 +62,11 @@ class TextureSpace:
         turned well away from the eye left out (ts_cull.geom). Once per UV layout, before it: the
         whole layout's coverage, and from it the dilation map (TS-2)."""
         ctx = self.ctx
-        ctx.viewport = (0, 0, self.size, self.size)
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
+        # bind first, then set the viewport: moderngl keeps a viewport per framebuffer and sets the
+        # bound one's (a viewport set first would stay on the previous frame's output target)
         self.fbo_lit.use()
+        ctx.viewport = (0, 0, self.size, self.size)
         if self.dilation_mesh is not renderer.scene.mesh:
             self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
             set_uniform(coverage_program, "u_cull", 0.0)
@@ -82,6 +84,7 @@ class TextureSpace:
         find = renderer._program("fullscreen.vert", "ts_dilate_find.frag")
         self.light.use(location=renderer.own_unit("t_ts_light"))
         self.fbo_dilation.use()
+        self.ctx.viewport = (0, 0, self.size, self.size)
         set_uniform(find, "u_radius", DILATE_TEXELS)
         renderer._fullscreen(find)
 
@@ -94,9 +97,9 @@ class TextureSpace:
     def dilate_pass(self, renderer, dilate_program, units) -> None:
         """PASS TS-2: fill the texels around each island from its nearest covered texel; then find
         the cells holding light this frame, which TS-3 is drawn over."""
-        self.ctx.viewport = (0, 0, self.size, self.size)
         self.light.use(location=units["t_ts_light"])
         self.fbo_dilated.use()
+        self.ctx.viewport = (0, 0, self.size, self.size)
         self.aux.use(location=units["t_ts_mask"])
         self.dilation.use(location=units["t_ts_dilation"])
         renderer._fullscreen(dilate_program)
@@ -104,13 +107,13 @@ class TextureSpace:
 
     def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
         """PASS TS-3: the spatially varying separable blur of the dilated light, u then v."""
-        self.ctx.viewport = (0, 0, self.size, self.size)
         set_uniform(blur_program, "u_radius_mm", float(radius_mm))
         set_uniform(blur_program, "u_radius_min", float(radius_min))
         self.dilated_aux.use(location=units["t_ts_mask"])
         for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
                                        (self.half, self.fbo_blurred, (0.0, 1.0))):
             fbo.use()
+            self.ctx.viewport = (0, 0, self.size, self.size)
             fbo.clear(0.0, 0.0, 0.0, 0.0)
             source.use(location=units["t_ts_light"])
             set_uniform(blur_program, "u_direction", direction)
