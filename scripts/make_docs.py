@@ -56,6 +56,20 @@ TECHNIQUE_DOCS = {
     "rim": ("§5.3", "rim = rimColour facingRatio^p", ["rim_intensity", "rim_power", "rim_color"], "rim"),
     "post-blur": ("§6", "a separable gaussian of the screen image with sigma = radius/2 x the first pass's translucency "
                   "factor (Eq. 4), carried in a second target", ["post_blur_radius"], "translucency"),
+    # the physical look (--shading physical), beyond the paper
+    "specular-physical": ("physical", "f = rho_s D(h) F(V.H) / |L + V|^2 N.L E, D Beckmann of slope m, F Schlick with F0 "
+                          "[Kelemen & Szirmay-Kalos 2001, d'Eon & Luebke 2007]; two lobes at m s0 and m s1 mixed by lobe_mix "
+                          "(Unreal's skin); reflections: prefilteredCube(R, mip of 2m) (F0 A + B) by Karis' analytic DFG",
+                          ["spec_roughness", "spec_strength", "boundary_f0", "lobe_mix", "lobe_roughness_0",
+                           "lobe_roughness_1"], "specular"),
+    "fresnel-diffuse": ("physical", "direct diffuse x (1 - F(N.L)) (1 - F(N.V)); indirect x (1 - (F0 + (1 - F0)/21)) "
+                        "(1 - F(N.V)), F Schlick's", ["boundary_f0"], "diffuse"),
+    "pre-integrated": ("physical", "D(theta, rho) = int cos+(theta + x) R(2 rho sin(x/2)) dx / int R(2 rho sin(x/2)) dx "
+                       "replaces max(N.L, 0), by the blurred normal's N.L and the curvature 1/rho = |dN| / |dP| "
+                       "[Penner & Borshukov 2011]; R the skin's profile (dermis.optics)", ["curvature_scale"], "diffuse"),
+    "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm; T(s) = e^(-s/d)/4 + 3 e^(-s/(3d))/4 (Burley's "
+                      "profile integrated over the exit plane); light = E T(s) saturate(0.3 - N.L) albedo / pi "
+                      "[Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),
 }
 
 
@@ -93,6 +107,7 @@ def render_pictures(ctx=None) -> None:
         for layer, name in (("texture-space-irradiance", "ts-irradiance"), ("texture-space-blurred", "ts-blurred"),
                             ("sss-mask", "ts-mask")):
             write_png(IMAGES / f"{name}.png", renderer.render(layer=layer, pipeline="texture-space", ts_size=512)[..., :3])
+    render_looks()
     for preset in PRESETS:
         with Renderer(load_scene(preset=preset.name), size=(240, 240)) as renderer:
             write_png(IMAGES / f"preset-{preset.name}.png", renderer.render()[..., :3])
@@ -103,6 +118,17 @@ def render_pictures(ctx=None) -> None:
             render_baked_real_head()
         except Exception as exc:  # the scan lives outside the project
             print(f"skipped the real head: {exc}")
+
+
+def render_looks() -> None:
+    """README: the paper's look beside the physical one under back light, on both heads (no masks baked)."""
+    tiles = []
+    sources = [None] + ([LPS_SCENE] if LPS_SCENE.exists() else [])
+    for source in sources:
+        for shading in ("paper", "physical"):
+            with Renderer(load_scene(source, preset="backlit", shading=shading), size=(320, 320)) as renderer:
+                tiles.append(renderer.render()[..., :3])
+    write_png(IMAGES / "looks-backlit.png", np.concatenate(tiles, axis=1))
 
 
 def render_baked_real_head() -> None:

@@ -168,3 +168,33 @@ def test_physical_look_goldens(head, ctx, golden, preset):
     with Renderer(scene, size=SIZE, ctx=ctx) as renderer:
         name = "default-head" if head is None else "lee-perry-smith"
         golden.check(f"{name}-physical-{preset}", renderer.render())
+
+
+def test_pre_integrated_per_channel_normals(ctx):
+    """Red reads the table at the blurred normal's N.L, blue at the detail normal's, green between."""
+    table = medium_table(SKIN1)
+    h, w, _ = table.shape
+    texture = ctx.texture((w, h), 3, np.ascontiguousarray(table).tobytes(), dtype="f4")
+    texture.repeat_x = texture.repeat_y = False
+    n = 300
+    nb = RNG.normal(size=(n, 3))
+    nb /= np.linalg.norm(nb, axis=1, keepdims=True)
+    nd = nb + 0.4 * RNG.normal(size=(n, 3))
+    nd /= np.linalg.norm(nd, axis=1, keepdims=True)
+    L = RNG.normal(size=(n, 3))
+    L /= np.linalg.norm(L, axis=1, keepdims=True)
+    curvature = RNG.uniform(0.0, MAX_CURVATURE_PER_MM, n)
+    body = ("result = vec4(diffuse_pre_integrated_per_channel(t_pre_integrated, nb.xyz, nd.xyz, ll.xyz, c.x, "
+            "MAX_CURVATURE_PER_MM), 0.0);")
+    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {"nb": nb, "nd": nd, "ll": L, "c": curvature[:, None]},
+                    {"t_pre_integrated": texture})
+    single = "result = vec4(diffuse_pre_integrated(t_pre_integrated, a.x, a.y, MAX_CURVATURE_PER_MM), 0.0);"
+    mid = nb + nd
+    mid /= np.linalg.norm(mid, axis=1, keepdims=True)
+    expected = []
+    for c, normal in enumerate((nb, mid, nd)):
+        lookup = eval_glsl(ctx, ["skin_pre_integrated.glsl"], single,
+                           {"a": np.stack([(normal * L).sum(1), curvature], 1)}, {"t_pre_integrated": texture})
+        expected.append(lookup[:, c])
+    texture.release()
+    np.testing.assert_allclose(gpu[:, :3], np.stack(expected, 1), rtol=1e-4, atol=1e-5)

@@ -309,3 +309,14 @@ def test_reference_file_round_trip(tmp_path):
     assert back.meta["scene"] == "x" and back.meta["noise_rel_l1"] is None
     first, second = back.halves
     np.testing.assert_allclose((first + second) / 2, image[..., :3], rtol=5e-3)
+
+
+def test_pareto_front_keeps_the_modes_nothing_beats():
+    from types import SimpleNamespace
+
+    from dermis.reference.compare import pareto_front
+
+    r = [SimpleNamespace(mode=m, ms_per_frame=ms, flip=f) for m, ms, f in
+         (("cheap", 1.0, 0.5), ("dominated", 2.0, 0.6), ("better", 3.0, 0.3), ("best", 9.0, 0.1),
+          ("slow-worse", 10.0, 0.2), ("untimed", float("nan"), 0.05))]
+    assert [x.mode for x in pareto_front(r)] == ["cheap", "better", "best"]

@@ -419,8 +419,19 @@ def montage(comparison: Comparison, zoom: int = 2) -> np.ndarray:
     return np.repeat(np.repeat(out, zoom, axis=0), zoom, axis=1)
 
 
+def pareto_front(results) -> list:
+    """The results no other one beats on both cost and error (ms_per_frame and FLIP, lower is better),
+    cheapest first: the modes worth their cost."""
+    finite = [r for r in results if math.isfinite(r.ms_per_frame) and math.isfinite(r.flip)]
+    front = [r for r in finite
+             if not any(o.ms_per_frame <= r.ms_per_frame and o.flip <= r.flip
+                        and (o.ms_per_frame < r.ms_per_frame or o.flip < r.flip) for o in finite)]
+    return sorted(front, key=lambda r: r.ms_per_frame)
+
+
 def plot_error_vs_cost(series: dict, path, title: str | None = None) -> None:
-    """FLIP against milliseconds per frame (log scale): one marker shape per mode, one colour per series."""
+    """FLIP against milliseconds per frame (log scale): one marker shape per mode, one colour per series;
+    each series' Pareto front (:func:`pareto_front`) joined by a line, its modes ringed in black."""
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -430,24 +441,30 @@ def plot_error_vs_cost(series: dict, path, title: str | None = None) -> None:
     from ..images import atomic_path
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100)
-    markers = dict(zip(MODE_NAMES, "osv^D*P"))
+    markers = dict(zip(MODE_NAMES, "osv^D*PXh<>p8"))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     seen_modes = []
     for i, (label, results) in enumerate(series.items()):
         colour = colours[i % len(colours)]
+        front = pareto_front(results)
+        ax.plot([r.ms_per_frame for r in front], [r.flip for r in front], color=colour, linewidth=1.0, alpha=0.6)
         for r in results:
             if not (math.isfinite(r.ms_per_frame) and math.isfinite(r.flip)):
                 continue
             ax.plot(r.ms_per_frame, r.flip, marker=markers.get(r.mode, "o"), color=colour, linestyle="",
-                    markersize=7, alpha=0.85)
+                    markersize=7, alpha=0.85, markeredgecolor="black" if r in front else colour,
+                    markeredgewidth=1.2 if r in front else 0.5)
             if len(series) == 1:
                 ax.annotate(r.mode, (r.ms_per_frame, r.flip), fontsize=7, xytext=(4, 3), textcoords="offset points")
             if r.mode not in seen_modes:
                 seen_modes.append(r.mode)
     ax.set_xscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())  # decades only: minor labels collide on a short range
     ax.set_xlabel("milliseconds per frame (log scale)")
     ax.set_ylabel("FLIP against the path-traced reference")
-    ax.set_title(title or "error against cost (lower is closer)", fontsize=10)
+    ax.set_title((title or "error against cost (lower is closer)") + "\nlines: Pareto fronts (ringed modes)", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     handles = [Line2D([], [], marker=markers.get(m, "o"), color="0.3", linestyle="", label=m) for m in seen_modes]
     if len(series) > 1:

@@ -166,10 +166,10 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
         float d = diffuse_lambert(NoL);
 #endif
 #if defined(TECH_PRE_INTEGRATED)
-        // the blurred normal carries the wrap (its detail is what the profile blurs away); shadows
-        // multiply, as FaceWorks does without its penumbra table
-        vec3 response = diffuse_pre_integrated(t_pre_integrated, dot(N_blurred, L), curvature,
-                                               MAX_CURVATURE_PER_MM) * vis;
+        // per channel, red from the blurred normal (its detail is what the profile blurs away) to blue
+        // from the detail one; shadows multiply, as FaceWorks does without its penumbra table
+        vec3 response = diffuse_pre_integrated_per_channel(t_pre_integrated, N_blurred, N, L, curvature,
+                                                           MAX_CURVATURE_PER_MM) * vis;
 #elif defined(TECH_RAMP)
         vec3 response = diffuse_ramp(t_ramps, ramp_coordinate(NoL > 0.0 ? d : NoL, vis), u_ramp_outdoor,
                                      d * vis, u_ramp_strength);

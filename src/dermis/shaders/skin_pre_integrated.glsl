@@ -18,3 +18,14 @@ float surface_curvature_per_mm(vec3 normal_dx, vec3 normal_dy, vec3 pos_dx, vec3
     float along = sqrt(dot(pos_dx, pos_dx) + dot(pos_dy, pos_dy));
     return turn / max(along, 1e-12) * units_per_meter / 1000.0;
 }
+
+// Per-channel normals [Penner & Borshukov 2011; FaceWorks]: red, which the profile carries furthest, sees
+// the blurred normal, blue nearly the detail normal, green between; each channel's N.L reads its own
+// column of the table. Multiplied by the irradiance, the albedo and 1 / pi.
+vec3 diffuse_pre_integrated_per_channel(sampler2D table, vec3 N_blurred, vec3 N_detail, vec3 L,
+                                        float curvature_per_mm, float max_curvature_per_mm) {
+    vec3 n_dot_l = vec3(dot(N_blurred, L), dot(normalize(N_blurred + N_detail), L), dot(N_detail, L));
+    return vec3(diffuse_pre_integrated(table, n_dot_l.r, curvature_per_mm, max_curvature_per_mm).r,
+                diffuse_pre_integrated(table, n_dot_l.g, curvature_per_mm, max_curvature_per_mm).g,
+                diffuse_pre_integrated(table, n_dot_l.b, curvature_per_mm, max_curvature_per_mm).b);
+}
