@@ -79,6 +79,11 @@ def _scene(tmp_path: Path, body: str | bytes, name: str = "scene.toml") -> Path:
     ("[[lights]]\ndirection = [0, 0, 0]\n", "non-zero direction"),
     ("[[lights]]\ndirection = [0, 0, 1]\nbrightness = 2\n", "unknown key"),
     ("[[lights]]\ndirection = [0,0,1]\n" * 5, "at most 4"),
+    ("[params]\nspecular_power = " + "[" * 40 + "]" * 40 + "\n", "needs a number"),
+    ("[[lights]]\ndirection = " + "[" * 1000 + "]" * 1000 + "\n", "nested more than 64 deep"),  # tomllib's own
+    # recursion near the limit once printed "Exception ignored in sys.unraisablehook" on its own
+    ("# " + "[" * 100 + "\n[params]\nspecular_power = '" + "[" * 100 + "'\n", "needs a number"),  # in comments
+    # and strings, brackets are no nesting
 ])
 def test_bad_scene_file_values(tmp_path, body, match):
     user_error(load_scene, _scene(tmp_path, body), match=match)

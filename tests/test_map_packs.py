@@ -24,7 +24,7 @@ def _grey(kind):
 
 @pytest.fixture(scope="module")
 def packed(ctx):
-    kinds = ("specular", "roughness", "ao", "perspiration", "ear-mask", "nose-mask")
+    kinds = ("specular", "roughness", "ao", "perspiration", "ear-mask", "nose-mask", "curvature")
     maps = {kind: _grey(kind) for kind in kinds}
     smooth = np.cumsum(np.cumsum(RNG.normal(size=(SIZE, SIZE)), 0), 1)  # a rough but continuous surface
     smooth = (smooth - smooth.min()) / np.ptp(smooth)

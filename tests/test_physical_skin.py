@@ -198,3 +198,58 @@ def test_pre_integrated_per_channel_normals(ctx):
         expected.append(lookup[:, c])
     texture.release()
     np.testing.assert_allclose(gpu[:, :3], np.stack(expected, 1), rtol=1e-4, atol=1e-5)
+
+
+# --- baked curvature -------------------------------------------------------------------------------------
+
+def _uv_sphere(radius_mm: float):
+    import trimesh
+
+    from dermis.scene.mesh import Mesh
+
+    sphere = trimesh.creation.uv_sphere(radius=radius_mm / 1000.0, count=[32, 32])
+    p = np.asarray(sphere.vertices)
+    n = p / np.linalg.norm(p, axis=1, keepdims=True)
+    uv = np.c_[np.arctan2(p[:, 2], p[:, 0]) / (2 * np.pi) + 0.5, np.arccos(np.clip(n[:, 1], -1, 1)) / np.pi]
+    return Mesh(p.astype(np.float32), n.astype(np.float32), uv.astype(np.float32), sphere.faces.astype(np.uint32),
+                np.zeros((len(p), 4), np.float32))
+
+
+@pytest.mark.parametrize("radius_mm", [5.0, 20.0])
+def test_vertex_curvature_of_a_sphere_is_one_over_its_radius(radius_mm):
+    from dermis.bake.curvature import vertex_curvature_per_mm
+
+    curvature = vertex_curvature_per_mm(_uv_sphere(radius_mm), units_per_meter=1.0)
+    np.testing.assert_allclose(curvature, 1.0 / radius_mm, rtol=0.03)
+
+
+def test_curvature_map_through_the_cli_and_the_renderer(tmp_path, ctx):
+    from typer.testing import CliRunner
+
+    from dermis.bake.curvature import bake_curvature
+    from dermis.cli import app
+    from dermis.scene.maps import load_map
+
+    mesh = _uv_sphere(8.0)
+    baked = bake_curvature(mesh, 1.0, size=64)
+    covered = baked[baked > 0]
+    np.testing.assert_allclose(np.median(covered), (1 / 8.0) / MAX_CURVATURE_PER_MM, rtol=0.05)
+    head = load_scene(None)
+    out = tmp_path / "curvature.png"
+    obj = tmp_path / "head.obj"
+    import trimesh
+
+    trimesh.Trimesh(head.mesh.positions, head.mesh.indices,
+                    visual=trimesh.visual.TextureVisuals(uv=np.c_[head.mesh.uvs[:, 0], 1 - head.mesh.uvs[:, 1]]),
+                    process=False).export(obj)
+    result = CliRunner().invoke(app, ["bake", "curvature", str(obj), "--out", str(out), "--size", "64",
+                                      "--units-per-meter", "1"])
+    assert result.exit_code == 0, result.output
+    scene = _physical(load_scene(preset="front"), preset="front")
+    with Renderer(scene, size=(64, 64), ctx=ctx) as renderer:
+        derived = renderer.render(encoding="linear")
+    scene.maps["curvature"] = load_map("curvature", out)
+    with Renderer(scene, size=(64, 64), ctx=ctx) as renderer:
+        baked_frame = renderer.render(encoding="linear")
+    assert np.isfinite(baked_frame).all()
+    assert 0 < np.abs(baked_frame - derived)[..., :3].max() < 0.2  # the same light, from another curvature

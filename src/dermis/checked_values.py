@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import DermisError
+from .errors import DermisError, short_repr
 
 
 def type_name(value) -> str:
@@ -20,8 +20,7 @@ def shown(value) -> str:
     """A value for an error line: short, whatever it is (a 5,000-digit integer prints as its size)."""
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**15:
         return f"an integer of {len(str(abs(value))) if abs(value) < 10**4000 else 'thousands of'} digits"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return short_repr(value)
 
 
 def number(value, where: str, lo: float, hi: float) -> float:

@@ -227,6 +227,24 @@ def ao_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: Out
     _done("AO map", out, start)
 
 
+@bake_app.command("curvature")
+@guarded
+def curvature_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
+                  uv_origin: UvOpt = None, units_per_meter: UnitsOpt = None):
+    """Surface curvature per texel for the pre-integrated diffuse: 1/mm divided by 1/mm (the table's range)."""
+    from .bake.cache import cached
+    from .bake.curvature import bake_curvature
+
+    _out_file(out)
+    start = time.perf_counter()
+    m = _load_mesh(mesh, uv_origin)
+    units = _units(units_per_meter, m, mesh)
+    curvature, _ = cached("curvature", {"size": size, "units": units}, [m.positions, m.normals, m.uvs, m.indices],
+                          lambda: bake_curvature(m, units, size=size))
+    _grey_png(out, curvature)
+    _done("curvature map", out, start)
+
+
 @bake_app.command("thickness")
 @guarded
 def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,

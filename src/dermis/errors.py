@@ -18,6 +18,21 @@ def _one_line(message: str) -> str:
     return text[:keep] + "..." + text[-keep:]
 
 
+def short_repr(value, limit: int = 60) -> str:
+    """A user's value for an error line: short and safe for anything (a list nested a thousand deep, a
+    5,000-digit integer), through reprlib's depth and size limits."""
+    import reprlib
+
+    shortener = reprlib.Repr()
+    shortener.maxlevel, shortener.maxstring, shortener.maxother, shortener.maxlong = 3, limit, limit, 40
+    shortener.maxlist = shortener.maxtuple = shortener.maxdict = 4
+    try:
+        text = shortener.repr(value)
+    except Exception:  # a repr that itself fails
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 class DermisError(Exception):
     """A user-facing error: ``str(err)`` is a complete, one-line explanation (folded onto one line and
     cut to ``MAX_MESSAGE`` characters here, whatever the caller passed: paths and values are the user's)."""

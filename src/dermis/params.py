@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from .errors import DermisError
+from .errors import DermisError, short_repr
 
 
 class ParamError(DermisError, ValueError):
@@ -151,7 +151,7 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
               "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
     Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
-              "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]"),
+              "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]", ("curvature",), derived=True),
 )
 
 LAYERS: tuple[Layer, ...] = (
@@ -274,11 +274,11 @@ def check_layer(name: str) -> str:
 def _number(name: str, value) -> float:
     """One number of parameter ``name``: a real number, or text that reads as one (``--set``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise ParamError(f"parameter '{name}' needs a number, got {value!r:.60}")
+        raise ParamError(f"parameter '{name}' needs a number, got {short_repr(value)}")
     try:
         return float(value)
     except (ValueError, OverflowError):  # text that is no number; an integer too large for a float
-        raise ParamError(f"parameter '{name}' needs a number, got {value!r:.60}") from None
+        raise ParamError(f"parameter '{name}' needs a number, got {short_repr(value)}") from None
 
 
 def validate(name: str, value) -> float | tuple[float, float, float]:
@@ -339,7 +339,7 @@ class Params:
     def set_technique(self, name: str, on: bool) -> None:
         technique(name)
         if not isinstance(on, (bool, int)) or isinstance(on, int) and on not in (0, 1):
-            raise ParamError(f"technique '{name}' must be true or false, got {on!r:.60}")
+            raise ParamError(f"technique '{name}' must be true or false, got {short_repr(on)}")
         self._techniques[name] = bool(on)
 
     def enabled(self, name: str) -> bool:

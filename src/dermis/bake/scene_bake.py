@@ -149,6 +149,13 @@ def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_
             continue
         write_png(out_dir / f"{kind}.png", _grey8(mask))
         written[kind] = (f"{kind}.png", "linear")
+    from .curvature import bake_curvature
+
+    curvature, _ = timed("curvature", lambda: cached("curvature", {"size": size, "units": units_per_meter},
+                                                     [mesh.positions, mesh.normals, mesh.uvs, mesh.indices],
+                                                     lambda: bake_curvature(mesh, units_per_meter, size=size)))
+    write_png(out_dir / "curvature.png", _grey8(curvature))
+    written["curvature"] = ("curvature.png", "linear")
     if "perspiration" not in maps:
         noise = timed("perspiration", lambda: perspiration_map(max(size // 2, 64), seed))
         write_png(out_dir / "perspiration.png", _grey8(noise))

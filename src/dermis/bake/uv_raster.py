@@ -38,6 +38,7 @@ class TexelSurface:
     positions: np.ndarray  # (H, W, 3) float32
     normals: np.ndarray  # (H, W, 3) float32
     triangle: np.ndarray  # (H, W) int32
+    weights: np.ndarray | None = None  # (H, W, 3) barycentric weights of the triangle's corners (0 uncovered)
 
     @property
     def size(self) -> int:
@@ -112,6 +113,7 @@ def rasterize_uv(mesh, size: int) -> TexelSurface:
         tri = triangle[mask]
         w = bary[mask]
         w /= w.sum(axis=1, keepdims=True)
+        bary[mask] = w
         corners_idx = indices[tri]  # (K, 3)
         p = np.asarray(mesh.positions, np.float64)
         n = np.asarray(mesh.normals, np.float64)
@@ -122,7 +124,16 @@ def rasterize_uv(mesh, size: int) -> TexelSurface:
         face = np.cross(p[corners_idx[:, 1]] - p[corners_idx[:, 0]], p[corners_idx[:, 2]] - p[corners_idx[:, 0]])
         face /= np.maximum(np.linalg.norm(face, axis=1, keepdims=True), 1e-30)
         normals[mask] = np.where(length > 1e-8, nrm / np.maximum(length, 1e-30), face)
-    return TexelSurface(mask, positions, normals, triangle)
+    return TexelSurface(mask, positions, normals, triangle, bary.astype(np.float32))
+
+
+def interpolate(surface: TexelSurface, mesh, values: np.ndarray) -> np.ndarray:
+    """A per-vertex quantity (N,) of ``mesh`` at every covered texel, barycentrically; 0 elsewhere."""
+    out = np.zeros(surface.mask.shape, np.float32)
+    if surface.mask.any():
+        corners = np.asarray(mesh.indices, np.int64)[surface.triangle[surface.mask]]
+        out[surface.mask] = (np.asarray(values, np.float64)[corners] * surface.weights[surface.mask]).sum(axis=1)
+    return out
 
 
 def dilate(image: np.ndarray, mask: np.ndarray, pixels: int) -> np.ndarray:

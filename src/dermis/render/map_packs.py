@@ -17,7 +17,7 @@ import numpy as np
 # pack sampler -> (its define in map_packs.frag, the map kind in each of r, g, b, a; None: unused)
 PACKS = {
     "t_surface_pack": ("PACK_SURFACE", ("specular", "roughness", "ao", "perspiration")),
-    "t_mask_pack": ("PACK_MASKS", ("ear-mask", "nose-mask", "height", None)),
+    "t_mask_pack": ("PACK_MASKS", ("ear-mask", "nose-mask", "height", "curvature")),
 }
 # the normal pack: rg = detail normal (normal map merged with the bump), ba = blurred normal
 NORMAL_PACK = "t_normal_pack"

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import DermisError
+from ..errors import DermisError, short_repr
 
 # Direction from the target to the camera for each named view. Heads face +Z with +Y up
 # (glTF's convention); "left" shows the head's left profile, which faces +X.
@@ -31,11 +31,11 @@ class CameraSpec:
 
     def __post_init__(self):
         if not (isinstance(self.fov_y, (int, float)) and math.isfinite(self.fov_y) and 1.0 <= self.fov_y <= 170.0):
-            raise DermisError(f"camera fov {self.fov_y!r:.40} is out of range [1, 170] degrees")
+            raise DermisError(f"camera fov {short_repr(self.fov_y)} is out of range [1, 170] degrees")
         for name in ("position", "target"):
             value = getattr(self, name)
             if value is not None and (len(value) != 3 or not all(math.isfinite(v) and abs(v) <= 1e9 for v in value)):
-                raise DermisError(f"camera {name} {value!r:.80} must be three finite numbers within ±1e9 units")
+                raise DermisError(f"camera {name} {short_repr(value, 80)} must be three finite numbers within ±1e9 units")
         if self.position is not None and self.target is not None and tuple(self.position) == tuple(self.target):
             raise DermisError("the camera's position and target are the same point; it must look from somewhere else")
 

@@ -559,4 +559,10 @@ def build_default_head(texture_size: int = 512) -> tuple[Mesh, dict[str, MapImag
     uvs, indices = uvs.astype(np.float32), remap[indices].astype(np.uint32)
     tangents = compute_tangents(positions, normals, uvs, indices)
     mesh = Mesh(positions, normals, uvs, indices, tangents, name="default head")
-    return mesh, paint_maps(texture_size, grid)
+    maps = paint_maps(texture_size, grid)
+    from ..bake.curvature import bake_curvature
+
+    curvature = bake_curvature(mesh, 1.0, size=texture_size)  # modelled in metres
+    maps["curvature"] = MapImage("curvature", np.clip(np.rint(curvature * 255.0), 0, 255).astype(np.uint8)[..., None],
+                                 "linear", "procedural default head (dermis bake curvature)")
+    return mesh, maps

@@ -610,8 +610,11 @@ def _srgb_uint8(linear):
     return _SRGB_LUT[index]
 
 
+MESH_BAKED_KINDS = frozenset({"curvature"})  # baked from the finished mesh (default_head.build_default_head)
+
+
 def paint_maps(texture_size: int, grid: np.ndarray) -> dict[str, MapImage]:
-    """Every map kind for the default head at ``texture_size`` square."""
+    """Every map kind for the default head at ``texture_size`` square, but those baked from its mesh."""
     from scipy import ndimage
 
     t = _Texels(texture_size, grid)
@@ -641,9 +644,11 @@ def paint_maps(texture_size: int, grid: np.ndarray) -> dict[str, MapImage]:
         "color-saturated": _srgb_uint8(t.image(_saturated(color))),
         "perspiration": t.image(_perspiration(t, r, beads)),
     }
-    assert set(encoded) == set(MAP_KINDS)
+    assert set(encoded) == set(MAP_KINDS) - MESH_BAKED_KINDS
     maps = {}
     for kind, spec in MAP_KINDS.items():
+        if kind in MESH_BAKED_KINDS:
+            continue
         data = encoded[kind] if encoded[kind].dtype == np.uint8 else _to_uint8(encoded[kind])
         maps[kind] = MapImage(kind, np.ascontiguousarray(data), spec.color_space, SOURCE)
     return maps

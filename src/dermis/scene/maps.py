@@ -43,6 +43,8 @@ MAP_KINDS: dict[str, MapKind] = {
         MapKind("normal-blurred", LINEAR, (0.5, 0.5, 1.0), "second, less detailed normal map for Eq. 1, paper §3.2"),
         MapKind("color-saturated", SRGB, (0.60, 0.30, 0.22), "second, saturated colour map for Eq. 1, paper §3.2"),
         MapKind("perspiration", LINEAR, (0.0,), "noise map of sweat beads, paper §4"),
+        MapKind("curvature", LINEAR, (0.0,), "surface curvature / 1 per mm (dermis bake curvature), for the "
+                "pre-integrated diffuse; without it, curvature comes from screen derivatives"),
     )
 }
 

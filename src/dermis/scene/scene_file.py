@@ -53,6 +53,38 @@ def file_path(value, base: Path, where: str, confine) -> Path:
     return confined(base / value, confine, where)
 
 
+MAX_NESTING = 64  # arrays and inline tables inside each other; a scene nests 3 deep, tomllib recurses per level
+
+
+def _nesting_depth(text: str) -> int:
+    """How deep arrays and inline tables nest, strings and comments skipped (a pre-check: tomllib recurses
+    once per level, and near the interpreter's limit its unwinding prints on its own)."""
+    depth = deepest = 0
+    quote = None
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if quote:
+            if c == "\\" and quote == '"':
+                i += 2
+                continue
+            if c == quote or c == "\n":
+                quote = None
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            end = text.find("\n", i)
+            i = n if end < 0 else end
+            continue
+        elif c in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+    return deepest
+
+
 def read_toml(path: Path) -> dict:
     """The scene file's table: a regular file, UTF-8, valid TOML, of a sane size and depth."""
     raw = read_capped(path, MAX_SCENE_BYTES, "scene file")
@@ -62,6 +94,8 @@ def read_toml(path: Path) -> dict:
         line = raw[: exc.start].count(b"\n") + 1
         raise DermisError(f"{path}: line {line} is not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
                           "save the scene file as UTF-8") from None
+    if _nesting_depth(source) > MAX_NESTING:
+        raise DermisError(f"{path}: not a valid scene file (arrays or tables nested more than {MAX_NESTING} deep)")
     try:
         return tomllib.loads(source)
     except tomllib.TOMLDecodeError as exc:

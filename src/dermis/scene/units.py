@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ..errors import DermisError
+from ..errors import DermisError, short_repr
 
 UNITS_RANGE = (1e-6, 1e9)  # units per metre a mesh may have: from a unit of 1000 km to one of 1 nm
 HEAD_HEIGHT_M = 0.23  # menton to vertex, adult
@@ -69,7 +69,7 @@ def check_units(value, where: str) -> float:
     except (TypeError, ValueError):
         units = math.nan
     if not (units > 0 and math.isfinite(units)):
-        raise DermisError(f"{where}: units per metre must be a positive number, got {value!r:.60}")
+        raise DermisError(f"{where}: units per metre must be a positive number, got {short_repr(value)}")
     if not lo <= units <= hi:
         raise DermisError(f"{where} = {units:g} is out of range [{lo:g}, {hi:g}] units per metre")
     return units

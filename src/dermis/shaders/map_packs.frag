@@ -15,6 +15,7 @@ uniform sampler2D t_ao;
 uniform sampler2D t_perspiration;
 uniform sampler2D t_ear_mask;
 uniform sampler2D t_nose_mask;
+uniform sampler2D t_curvature;
 
 float grey(sampler2D map, vec2 uv) { return textureLod(map, uv, 0.0).r; }
 
@@ -39,6 +40,6 @@ void main() {
 #elif defined(PACK_SURFACE)
     out_pack = vec4(grey(t_specular, uv), grey(t_roughness, uv), grey(t_ao, uv), grey(t_perspiration, uv));
 #elif defined(PACK_MASKS)
-    out_pack = vec4(grey(t_ear_mask, uv), grey(t_nose_mask, uv), grey(t_height, uv), 0.0);
+    out_pack = vec4(grey(t_ear_mask, uv), grey(t_nose_mask, uv), grey(t_height, uv), grey(t_curvature, uv));
 #endif
 }

@@ -24,7 +24,7 @@ uniform sampler2D t_color;            // sRGB textures decode to linear when sam
 uniform sampler2D t_sss;
 uniform sampler2D t_color_saturated;
 // The other maps, packed (render/map_packs.py): rg detail normal (normal map + bump), ba blurred
-// normal; oiliness, diffuse roughness, AO, perspiration noise; ear mask, nose mask, height.
+// normal; oiliness, diffuse roughness, AO, perspiration noise; ear mask, nose mask, height, curvature.
 uniform sampler2D t_normal_pack;
 uniform sampler2D t_surface_pack;
 uniform sampler2D t_mask_pack;
@@ -145,8 +145,12 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
 #endif
     float NoV = max(dot(N, V), 0.0);
 #ifdef TECH_PRE_INTEGRATED
+#ifdef HAS_CURVATURE
+    float curvature = masks.a * MAX_CURVATURE_PER_MM * u_curvature_scale;   // baked (dermis bake curvature)
+#else
     float curvature = surface_curvature_per_mm(s.normal_dx, s.normal_dy, s.world_pos_dx, s.world_pos_dy, u_scene.x)
                       * u_curvature_scale;
+#endif
 #endif
 
     // --- direct light
