@@ -127,6 +127,18 @@ def test_panel_lists_exactly_the_parameter_table(fresh):
         assert f'"{name}"' not in source, name
 
 
+def test_the_look_buttons_switch_between_the_paper_and_the_physical_look(fresh):
+    from dermis.params import SHADING_NAMES
+
+    assert [n for k, n in fresh.panel.drawn if k == "shading"] == list(SHADING_NAMES)
+    before = fresh.image.copy()
+    click(fresh, ("shading", "physical"))
+    assert fresh.params.enabled("transmittance") and not fresh.params.enabled("ramp")
+    assert changed(before, fresh.image)
+    click(fresh, ("shading", "paper"))
+    assert not fresh.params.enabled("transmittance") and fresh.params.enabled("ramp")
+
+
 def test_a_slider_click_sets_the_parameter_and_changes_the_image(fresh):
     name = PARAMETERS[0].name  # the first slider: at the top of the parameter list
     before, renders = fresh.image.copy(), fresh.renders
