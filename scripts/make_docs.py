@@ -67,6 +67,9 @@ TECHNIQUE_DOCS = {
     "pre-integrated": ("physical", "D(theta, rho) = int cos+(theta + x) R(2 rho sin(x/2)) dx / int R(2 rho sin(x/2)) dx "
                        "replaces max(N.L, 0), by the blurred normal's N.L and the curvature 1/rho = |dN| / |dP| "
                        "[Penner & Borshukov 2011]; R the skin's profile (dermis.optics)", ["curvature_scale"], "diffuse"),
+    "skin-albedo": ("physical", "albedo = Rd min(colourMap s, 1): Rd the skin's total diffuse reflectance from its coefficients "
+                    "(the transport equation, dermis.optics), s = 1 / the colour map's 99th percentile per channel "
+                    "(the pigment modulation the path tracer filters by)", [], "diffuse"),
     "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm; T(s) = e^(-s/d)/4 + 3 e^(-s/(3d))/4 (Burley's "
                       "profile integrated over the exit plane); light = E T(s) saturate(0.3 - N.L) albedo / pi "
                       "[Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),

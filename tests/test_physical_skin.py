@@ -253,3 +253,32 @@ def test_curvature_map_through_the_cli_and_the_renderer(tmp_path, ctx):
         baked_frame = renderer.render(encoding="linear")
     assert np.isfinite(baked_frame).all()
     assert 0 < np.abs(baked_frame - derived)[..., :3].max() < 0.2  # the same light, from another curvature
+
+
+# --- the physical albedo ---------------------------------------------------------------------------------
+
+def test_skin_albedo(ctx):
+    color = RNG.uniform(0.0, 1.0, (500, 3))
+    rd = RNG.uniform(0.05, 0.6, (500, 3))
+    scale = RNG.uniform(0.5, 3.0, (500, 3))
+    gpu = eval_glsl(ctx, ["skin_albedo.glsl"], "result = vec4(skin_albedo(c.rgb, r.rgb, s.rgb), 0.0);",
+                    {"c": color, "r": rd, "s": scale})
+    np.testing.assert_allclose(gpu[:, :3], rd * np.minimum(color * scale, 1.0), rtol=1e-5, atol=1e-7)
+
+
+def test_skin_albedo_is_the_compare_harness_albedo():
+    """The shader's Rd x min(colour x scale, 1) with the renderer's scale is the harness's Rd x m; and on a
+    map that already is Rd x m (the harness's), it changes nothing."""
+    from dermis.reference.skin_media import albedo_modulation, pigment_scale, realtime_albedo_map
+
+    head = load_scene(None)
+    color = head.maps["color"]
+    from dermis.images import srgb_to_linear, to_unit_float
+
+    linear = srgb_to_linear(to_unit_float(color.data))[..., :3]
+    rd = SKIN1.realtime_albedo
+    shader = rd * np.minimum(linear * pigment_scale(color), 1.0)
+    np.testing.assert_allclose(shader, rd * albedo_modulation(color), rtol=1e-5, atol=1e-6)
+    harness = realtime_albedo_map(color, SKIN1)
+    again = rd * np.minimum(harness.data * pigment_scale(harness), 1.0)
+    np.testing.assert_allclose(again, harness.data, rtol=2e-3, atol=2e-4)

@@ -148,6 +148,8 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
               "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
     Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
+    Technique("skin-albedo", False, "the diffuse albedo from the skin's coefficients (its total diffuse reflectance) "
+              "times the colour map as a pigment modulation, as the path tracer sees the skin", ("color",)),
     Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
               "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
     Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
@@ -210,7 +212,7 @@ class Shading:
 # The paper's additive terms (the ramp, Campin's SSS, rim light, Eq. 1's colour and Eq. 3-4) add light a
 # path tracer does not see (docs/accuracy.md); the physical look swaps them for the skin's own optics.
 PAPER_TERMS = ("ramp", "backscatter", "sss", "translucency", "rim", "specular", "env-specular", "oren-nayar")
-PHYSICAL_TERMS = ("specular-physical", "fresnel-diffuse", "pre-integrated", "transmittance")
+PHYSICAL_TERMS = ("specular-physical", "fresnel-diffuse", "pre-integrated", "transmittance", "skin-albedo")
 SHADINGS: tuple[Shading, ...] = (
     Shading("paper", "the paper's look (the default): every technique of §2-§5 at its default",
             {t.name: t.default for t in TECHNIQUES if t.name in PAPER_TERMS + PHYSICAL_TERMS}),

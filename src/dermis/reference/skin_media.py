@@ -49,6 +49,27 @@ def realtime_albedo(medium: SkinMedium) -> np.ndarray:
 MODULATION_PERCENTILE = 99.0
 
 
+def _linear_rgb(color_map) -> np.ndarray:
+    from ..images import srgb_to_linear, to_unit_float
+
+    values = to_unit_float(np.asarray(color_map.data))
+    if color_map.color_space == "srgb":
+        values = srgb_to_linear(values)
+    values = np.asarray(values, np.float64)
+    if values.shape[2] == 1:
+        values = np.repeat(values, 3, axis=2)
+    return values[..., :3]
+
+
+def pigment_scale(color_map) -> np.ndarray:
+    """1 / the colour map's 99th percentile per channel in linear light (3,): m = min(colour x this, 1).
+    The physical look applies it in the shader (skin_albedo.glsl), the compare harness here."""
+    if color_map is None:
+        return np.ones(3)
+    scale = np.percentile(_linear_rgb(color_map).reshape(-1, 3), MODULATION_PERCENTILE, axis=0)
+    return 1.0 / np.where(scale > 1e-6, scale, 1.0)
+
+
 def albedo_modulation(color_map) -> np.ndarray:
     """m(uv), (H, W, 3) float32 in [0, 1]: how the colour map modulates the skin's albedo.
 
@@ -60,18 +81,7 @@ def albedo_modulation(color_map) -> np.ndarray:
     """
     if color_map is None:
         return np.ones((1, 1, 3), np.float32)
-    from ..images import srgb_to_linear, to_unit_float
-
-    values = to_unit_float(np.asarray(color_map.data))
-    if color_map.color_space == "srgb":
-        values = srgb_to_linear(values)
-    values = np.asarray(values, np.float64)
-    if values.shape[2] == 1:
-        values = np.repeat(values, 3, axis=2)
-    values = values[..., :3]
-    scale = np.percentile(values.reshape(-1, 3), MODULATION_PERCENTILE, axis=0)
-    scale = np.where(scale > 1e-6, scale, 1.0)
-    return np.clip(values / scale, 0.0, 1.0).astype(np.float32)
+    return np.clip(_linear_rgb(color_map) * pigment_scale(color_map), 0.0, 1.0).astype(np.float32)
 
 
 def realtime_albedo_map(color_map, medium: SkinMedium):

@@ -36,7 +36,8 @@ def _sh_rows(env_sh) -> np.ndarray:
 
 def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter: float, layer_index: int,
                shadow_matrices=(), shadow_texels=(), object_forward=(0.0, 0.0, 1.0), env_mean=(0, 0, 0, 0),
-               env_sh=None, skin_shape_mm=(1.0, 1.0, 1.0)) -> bytes:
+               env_sh=None, skin_shape_mm=(1.0, 1.0, 1.0), skin_rd=(1.0, 1.0, 1.0),
+               pigment_scale=(1.0, 1.0, 1.0)) -> bytes:
     if len(lights) > MAX_LIGHTS:
         raise DermisError(f"the scene has {len(lights)} lights; dermis shades at most {MAX_LIGHTS}")
     vectors = np.zeros((MAX_LIGHTS, 4), np.float32)
@@ -71,5 +72,7 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         np.linalg.inv(np.asarray(view_proj, np.float64)).astype(np.float32).T.reshape(-1),
         np.transpose(inverses, (0, 2, 1)).reshape(-1),
         np.array([*skin_shape_mm, 0.0], np.float32),
+        np.array([*skin_rd, 0.0], np.float32),
+        np.array([*pigment_scale, 0.0], np.float32),
     ]
     return np.concatenate(parts).astype(np.float32).tobytes()

@@ -51,6 +51,13 @@ FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post
 SAMPLE_COUNTS = (0, 1, 2, 4, 8, 16)  # MSAA sample counts GL drivers take
 
 
+def _skin_rd(medium) -> tuple[float, float, float]:
+    """The scene's skin's total diffuse reflectance per channel (the physical look's albedo)."""
+    if medium is None:
+        from ..optics.medium import SKIN1 as medium
+    return tuple(float(v) for v in medium.realtime_albedo)
+
+
 def _skin_shape_mm(medium) -> tuple[float, float, float]:
     """Christensen-Burley's shape length d per channel of the scene's skin, mm (the transmittance's falloff)."""
     if medium is None:
@@ -197,6 +204,9 @@ class Renderer:
         self._packs = MapPacks(self)
         # maps the scene has, so shaders can derive a stand-in for the ones it lacks
         self._map_defines = frozenset("HAS_" + kind.upper().replace("-", "_") for kind in scene.maps)
+        from ..reference.skin_media import pigment_scale
+
+        self._pigment_scale = tuple(float(v) for v in pigment_scale(maps.get("color")))
         self.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # no seams between cube faces in blurred lookups
         if environment is None and getattr(scene, "environment", None) is not None:
             from ..bake.environment import load_environment
@@ -454,6 +464,7 @@ class Renderer:
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
                 env_mean=self._env_mean, env_sh=self._env_sh, skin_shape_mm=_skin_shape_mm(skin),
+                skin_rd=_skin_rd(skin), pigment_scale=self._pigment_scale,
             ))
             self._frame_key, self._projections = key, projections
         return self._projections

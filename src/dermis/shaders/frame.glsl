@@ -19,6 +19,8 @@ layout(std140) uniform Frame {
     mat4 u_inv_view_proj;                   // clip -> world: the view rays of a visibility buffer's pixels
     mat4 u_shadow_inverse[MAX_SHADOW_MAPS]; // [0, 1]^3 of each shadow map -> world (transmittance's depths)
     vec4 u_skin_shape_mm;                   // rgb: the skin profile's shape length d per channel, mm
+    vec4 u_skin_rd;                         // rgb: the skin's total diffuse reflectance (the physical albedo)
+    vec4 u_pigment_scale;                   // rgb: 1 / the colour map's 99th percentile, linear
 };
 
 int light_count() { return int(u_scene.y); }

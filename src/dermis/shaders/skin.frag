@@ -13,6 +13,7 @@
 #include "skin_specular_physical.glsl"
 #include "skin_pre_integrated.glsl"
 #include "skin_transmittance.glsl"
+#include "skin_albedo.glsl"
 #include "skin_sss_campin.glsl"
 #include "skin_translucency.glsl"
 #include "skin_rim.glsl"
@@ -111,6 +112,9 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     vec3 N_spec = tangent_to_world(scale_normal_tilt(n_detail, detail * u_detail_highlight), N_geom, T);
 
     vec3 albedo = SAMPLE_MAP(t_color, uv).rgb;
+#ifdef TECH_SKIN_ALBEDO
+    albedo = skin_albedo(albedo, u_skin_rd.rgb, u_pigment_scale.rgb);
+#endif
 #ifdef TECH_BACKSCATTER
     N = backscatter_normal(surface_luminance, N, N_blurred, u_backscatter_strength);
 #ifdef HAS_COLOR_SATURATED
