@@ -32,7 +32,8 @@ TOML_VALUES = st.recursive(_LEAVES, lambda inner: st.lists(inner, max_size=4)
                            | st.dictionaries(st.text(min_size=1, max_size=8), inner, max_size=3), max_leaves=8)
 # where the value goes: (table or None, key); a light is [[lights]] #1
 SCENE_KEYS = ([(None, k) for k in ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps",
-                                   "camera", "lights", "params", "techniques")]
+                                   "camera", "lights", "params", "techniques", "skin", "shading")]
+              + [("skin", k) for k in ("medium", "sigma_a", "sigma_s_prime", "eta", "mfp_scale")]
               + [("camera", k) for k in ("view", "fov", "position", "target")]
               + [("lights", k) for k in ("type", "direction", "position", "color", "intensity", "shadows", "space")]
               + [("maps", "color"), ("params", "specular_power"), ("params", "background"), ("techniques", "rim")])
