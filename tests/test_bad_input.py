@@ -534,3 +534,30 @@ def test_bake_seed_and_tiny_height_map(tmp_path):
     Image.new("L", (1, 40)).save(tmp_path / "thin.png")
     cli_error("bake", "normal-from-height", tmp_path / "thin.png", "--out", tmp_path / "n.png", match="2x2")
     assert not (tmp_path / "n.png").exists()
+
+
+def test_grey_and_alpha_colour_map_is_grey(tmp_path, ctx):
+    """A colour map saved as grey + alpha (PNG mode LA) is grey skin, not red and green channels."""
+    from PIL import Image
+
+    from dermis.reference.skin_media import pigment_scale
+    from dermis.scene.maps import load_map
+
+    Image.new("LA", (16, 16), (128, 255)).save(tmp_path / "la.png")
+    image = load_map("color", tmp_path / "la.png")
+    assert image.data.shape == (16, 16, 3) and (image.data == 128).all()
+    assert np.allclose(pigment_scale(image), pigment_scale(image)[0])
+
+
+def test_baked_environment_cube_with_absurd_radiance(tmp_path, baked_environment):
+    import shutil
+
+    from dermis.bake.environment import load_environment
+    from dermis.images import read_exr, write_exr
+
+    folder = tmp_path / "env"
+    shutil.copytree(baked_environment, folder)
+    cube = read_exr(folder / "irradiance.exr")
+    cube[0, 0, 0] = 1e30
+    write_exr(folder / "irradiance.exr", cube[..., :3], half=False)
+    user_error(load_environment, folder, match="radiance past")

@@ -484,6 +484,9 @@ def _read_cube(path: Path, size: int) -> np.ndarray:
     faces = np.ascontiguousarray(data[..., :3], np.float32).reshape(6, size, size, 3)
     if not np.isfinite(faces).all():
         raise DermisError(f"{path}: holds NaN or infinite values; bake it again")
+    if np.abs(faces).max() > MAX_RADIANCE:
+        raise DermisError(f"{path}: holds radiance past {MAX_RADIANCE:.0e} (a real capture's sun is about 1e5); "
+                          "bake it again")
     return faces
 
 

@@ -56,8 +56,8 @@ def _linear_rgb(color_map) -> np.ndarray:
     if color_map.color_space == "srgb":
         values = srgb_to_linear(values)
     values = np.asarray(values, np.float64)
-    if values.shape[2] == 1:
-        values = np.repeat(values, 3, axis=2)
+    if values.shape[2] < 3:  # grey, or grey and alpha: the grey channel for all three
+        values = np.repeat(values[..., :1], 3, axis=2)
     return values[..., :3]
 
 

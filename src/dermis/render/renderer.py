@@ -244,8 +244,8 @@ class Renderer:
         else:
             self._env_radiance = upload_cube(self.ctx, environment.radiance, mipmaps=True)
         lum = np.array([0.2126, 0.7152, 0.0722])
-        self._env_mean = (*environment.irradiance.reshape(-1, 3).mean(axis=0),
-                          float(environment.radiance.reshape(-1, 3).mean(axis=0) @ lum))
+        self._env_mean = (*environment.irradiance.reshape(-1, 3).mean(axis=0, dtype=np.float64),
+                          float(environment.radiance.reshape(-1, 3).mean(axis=0, dtype=np.float64) @ lum))
 
     # --- resources ---------------------------------------------------------------------------
     def _upload_mesh(self) -> None:

@@ -89,4 +89,6 @@ def load_map(kind: str, path: str | Path, color_space: str | None = None,
     data = read_image(path, notices)
     if data.dtype.kind == "f" and not np.isfinite(data).all():
         raise DermisError(f"{path}: the '{kind}' map contains NaN or infinite values")
+    if len(spec.neutral) == 3 and data.shape[2] < 3:  # a grey (or grey and alpha) file of a colour kind
+        data = np.ascontiguousarray(np.repeat(data[..., :1], 3, axis=2))
     return MapImage(kind, data, space, str(path))
