@@ -1444,8 +1444,6 @@ def gen_bytes(rng: random.Random, workdir: Path) -> Case:
 
 def gen_cli(rng: random.Random, workdir: Path) -> Case:
     """A command line for render, bake or info with bad values (judged by exit code and output)."""
-    from dermis.params import LAYER_NAMES, PIPELINES
-
     parameters, techniques, presets = _dermis_names()
     command = rng.choice(["render"] * 6 + ["bake"] * 4 + ["info", "bogus"])
     labels = []

@@ -50,5 +50,3 @@ def skin_shape_length_mm(medium) -> np.ndarray:
     d.setflags(write=False)
     return d
 
-
-shape_length_for_transmittance_mm = skin_shape_length_mm
