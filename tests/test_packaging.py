@@ -26,8 +26,6 @@ def wheel(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("wheel")
     result = subprocess.run([sys.executable, "-m", "pip", "wheel", str(tree), "--no-deps", "-q", "-w", str(out)],
                             capture_output=True, text=True, timeout=300)
-    if result.returncode != 0 and "No matching distribution" in result.stderr + result.stdout:
-        pytest.skip("the build backend (setuptools) cannot be fetched here")
     assert result.returncode == 0, result.stderr[-2000:]
     (found,) = out.glob("dermis-*.whl")
     return found

@@ -152,7 +152,7 @@ def read_image(path, notices: list[str] | None = None) -> np.ndarray:
         return read_exr(path)
     from PIL import Image
 
-    Image.MAX_IMAGE_PIXELS = None  # checked by check_image_header, with dermis' own limit and message
+    pillow_limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None  # check_image_header's instead
     try:
         with quiet_native_output(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -171,6 +171,8 @@ def read_image(path, notices: list[str] | None = None) -> np.ndarray:
         raise
     except Exception as exc:  # a decoder of untrusted bytes: Pillow's plugins raise many types
         raise DermisError(f"{path}: not a readable image ({_reason(exc)}); re-export it as PNG or JPEG") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = pillow_limit  # Pillow's own, for the caller's other uses of it
     if notices is not None:
         notices.extend(f"{path}: {_reason(w.message)}" for w in caught)
     if data.ndim == 2:

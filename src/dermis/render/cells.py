@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .context import draw_into
 from .shader_source import set_uniform
 
 CELL = 16  # texels a side: 4x4 of llvmpipe's blocks
@@ -37,10 +38,9 @@ class CoverageCells:
 
     def find(self, coverage, channel: int = 0) -> None:
         """Mark the cells where ``coverage`` (a texture of this size) is > 0 in ``channel``."""
-        r, ctx = self.renderer, self.ctx
+        r = self.renderer
         program = r._program("fullscreen.vert", "cells.frag")
-        self.fbo.use()
-        ctx.viewport = (0, 0, *self.grid)
+        draw_into(self.fbo, (0, 0, *self.grid))
         coverage.use(location=r.own_unit("t_coverage"))
         set_uniform(program, "u_cell", CELL)
         set_uniform(program, "u_channel", int(channel))

@@ -46,3 +46,15 @@ def shared_context():
 
 def renderer_name(ctx) -> str:
     return ctx.info.get("GL_RENDERER", "unknown")
+
+
+def draw_into(framebuffer, viewport) -> None:
+    """Make ``framebuffer`` the target of the next draws, over ``viewport`` (x, y, width, height).
+
+    moderngl keeps a viewport per framebuffer, and ``ctx.viewport`` sets the *bound* one's: a viewport
+    set before binding lands on the previous target and stays there for its next use (a texture-space
+    frame once left the output target drawing a corner). So every pass binds through here, which sets
+    the target's own viewport first.
+    """
+    framebuffer.viewport = tuple(int(v) for v in viewport)
+    framebuffer.use()

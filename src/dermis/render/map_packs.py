@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .context import draw_into
+
 # pack sampler -> (its define in map_packs.frag, the map kind in each of r, g, b, a; None: unused)
 PACKS = {
     "t_surface_pack": ("PACK_SURFACE", ("specular", "roughness", "ao", "perspiration")),
@@ -53,8 +55,7 @@ class MapPacks:
         texture = self.textures[name]
         fbo = ctx.framebuffer(color_attachments=[texture])
         try:
-            fbo.use()
-            ctx.viewport = (0, 0, *size)
+            draw_into(fbo, (0, 0, *size))
             ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
             bind()
             self.renderer._fullscreen(program)

@@ -22,7 +22,7 @@ from ..scene.maps import MAP_KINDS
 from ..scene.scene import Scene
 from . import shader_source, uniforms
 from .shader_source import set_uniform
-from .context import renderer_name, shared_context
+from .context import draw_into, renderer_name, shared_context
 from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
 from .cells import CoverageCells
@@ -204,9 +204,7 @@ class Renderer:
         self._packs = MapPacks(self)
         # maps the scene has, so shaders can derive a stand-in for the ones it lacks
         self._map_defines = frozenset("HAS_" + kind.upper().replace("-", "_") for kind in scene.maps)
-        from ..reference.skin_media import pigment_scale
-
-        self._pigment_scale = tuple(float(v) for v in pigment_scale(maps.get("color")))
+        self._pigment_scale = None  # skin-albedo's, from the colour map: made when the technique is first on
         self.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # no seams between cube faces in blurred lookups
         if environment is None and getattr(scene, "environment", None) is not None:
             from ..bake.environment import load_environment
@@ -398,6 +396,15 @@ class Renderer:
     def own_unit(sampler: str) -> int:
         return _OWN_UNITS[sampler]
 
+    def _skin_pigment_scale(self) -> tuple[float, float, float]:
+        """1 / the colour map's 99th percentile per channel (skin-albedo), computed once: a percentile of a
+        4K map is not free, and the paper's look never needs it."""
+        if self._pigment_scale is None:
+            from ..reference.skin_media import pigment_scale
+
+            self._pigment_scale = tuple(float(v) for v in pigment_scale(self.scene.maps.get("color")))
+        return self._pigment_scale
+
     def _pre_integrated_table(self):
         """The pre-integrated diffuse table of the scene's skin (optics.pre_integrated), made once per medium."""
         medium = getattr(self.scene, "skin", None)
@@ -453,8 +460,9 @@ class Renderer:
             self._params_ubo.write(uniforms.pack(params))
             self._uploaded_values = values
         skin = getattr(self.scene, "skin", None)
+        skin_albedo = params.enabled("skin-albedo")
         key = (self.scene.camera, self.scene.lights, self.size, params.enabled("shadows"), layer,
-               self.scene.units_per_meter, id(self.environment), skin)
+               self.scene.units_per_meter, id(self.environment), skin, skin_albedo)
         if key != self._frame_key:
             cam = self.camera()
             view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
@@ -464,7 +472,7 @@ class Renderer:
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
                 env_mean=self._env_mean, env_sh=self._env_sh, skin_shape_mm=_skin_shape_mm(skin),
-                skin_rd=_skin_rd(skin), pigment_scale=self._pigment_scale,
+                skin_rd=_skin_rd(skin), pigment_scale=self._skin_pigment_scale() if skin_albedo else (1.0, 1.0, 1.0),
             ))
             self._frame_key, self._projections = key, projections
         return self._projections
@@ -610,8 +618,7 @@ class Renderer:
                 blur = self._program("fullscreen.vert", "post_blur.frag")
                 targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
                 for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
-                    fbo.use()
-                    ctx.viewport = (0, 0, *self.size)
+                    draw_into(fbo, (0, 0, *self.size))
                     hdr.use(location=_OWN_UNITS["t_hdr"])
                     set_uniform(blur, "u_direction", direction)
                     self._fullscreen(blur)
@@ -621,8 +628,7 @@ class Renderer:
         mode = "data" if spec.data else encoding
         out = targets.output["f1" if encoding == "srgb" else "f4"]
         with self._pass("output"):
-            out.use()
-            ctx.viewport = (0, 0, *self.size)  # the target's own, whatever an earlier pass set
+            draw_into(out, (0, 0, *self.size))
             # shaded from the visibility buffer, only the covered cells hold anything: the rest is
             # the background, which a clear writes exactly as the shader would (alpha 0)
             over_cells = visibility and not post_blur
@@ -649,8 +655,7 @@ class Renderer:
         ctx = self.ctx
         v = self._visibility_targets(targets)
         with self._pass("visibility"):
-            v.visibility.use()
-            ctx.viewport = (0, 0, *self.size)
+            draw_into(v.visibility, (0, 0, *self.size))
             v.visibility.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             ctx.enable_only(cull)
             self._mesh_vao(self._program("surface.vert", "visibility.frag")).render()
@@ -663,8 +668,7 @@ class Renderer:
                 ctx.copy_framebuffer(v.coverage, v.visibility)
             v.cells.find(v.coverage_texture if multisampled else v.visibility_texture)
         with self._pass("shade"):
-            v.shaded.use()
-            ctx.viewport = (0, 0, *self.size)
+            draw_into(v.shaded, (0, 0, *self.size))
             v.shaded.clear(0.0, 0.0, 0.0, 0.0)
             v.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
             self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
@@ -682,8 +686,7 @@ class Renderer:
         skin = self._program("surface.vert", "skin.frag", defines)
         with self._pass("shade"):
             target = f.msaa if post_blur else f.msaa_colour
-            target.use()
-            ctx.viewport = (0, 0, *self.size)
+            draw_into(target, (0, 0, *self.size))
             target.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             # back faces culled unless the material is double-sided (glTF's rule): on a software
             # rasteriser the hidden back of the head otherwise costs as much as the face

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .cells import CoverageCells
+from .context import draw_into
 from .shader_source import set_uniform
 
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
@@ -63,18 +64,14 @@ class TextureSpace:
         whole layout's coverage, and from it the dilation map (TS-2)."""
         ctx = self.ctx
         ctx.disable(ctx.DEPTH_TEST | ctx.CULL_FACE)
-        # bind first, then set the viewport: moderngl keeps a viewport per framebuffer and sets the
-        # bound one's (a viewport set first would stay on the previous frame's output target)
-        self.fbo_lit.use()
-        ctx.viewport = (0, 0, self.size, self.size)
+        draw_into(self.fbo_lit, (0, 0, self.size, self.size))
         if self.dilation_mesh is not renderer.scene.mesh:
             self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
             set_uniform(coverage_program, "u_cull", 0.0)
             renderer._mesh_vao(coverage_program).render()
             self._find_dilation_sources(renderer)
             self.dilation_mesh = renderer.scene.mesh
-            self.fbo_lit.use()
-            ctx.viewport = (0, 0, self.size, self.size)
+            draw_into(self.fbo_lit, (0, 0, self.size, self.size))
         self.fbo_lit.clear(0.0, 0.0, 0.0, 0.0)
         set_uniform(skin_program, "u_cull", 0.0 if renderer.scene.mesh.double_sided else 1.0)  # open: insides show
         renderer._mesh_vao(skin_program).render()
@@ -83,8 +80,7 @@ class TextureSpace:
         """The dilation map from the layout's coverage in ``self.light`` (ts_dilate_find.frag)."""
         find = renderer._program("fullscreen.vert", "ts_dilate_find.frag")
         self.light.use(location=renderer.own_unit("t_ts_light"))
-        self.fbo_dilation.use()
-        self.ctx.viewport = (0, 0, self.size, self.size)
+        draw_into(self.fbo_dilation, (0, 0, self.size, self.size))
         set_uniform(find, "u_radius", DILATE_TEXELS)
         renderer._fullscreen(find)
 
@@ -98,8 +94,7 @@ class TextureSpace:
         """PASS TS-2: fill the texels around each island from its nearest covered texel; then find
         the cells holding light this frame, which TS-3 is drawn over."""
         self.light.use(location=units["t_ts_light"])
-        self.fbo_dilated.use()
-        self.ctx.viewport = (0, 0, self.size, self.size)
+        draw_into(self.fbo_dilated, (0, 0, self.size, self.size))
         self.aux.use(location=units["t_ts_mask"])
         self.dilation.use(location=units["t_ts_dilation"])
         renderer._fullscreen(dilate_program)
@@ -112,8 +107,7 @@ class TextureSpace:
         self.dilated_aux.use(location=units["t_ts_mask"])
         for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
                                        (self.half, self.fbo_blurred, (0.0, 1.0))):
-            fbo.use()
-            self.ctx.viewport = (0, 0, self.size, self.size)
+            draw_into(fbo, (0, 0, self.size, self.size))
             fbo.clear(0.0, 0.0, 0.0, 0.0)
             source.use(location=units["t_ts_light"])
             set_uniform(blur_program, "u_direction", direction)
