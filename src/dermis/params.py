@@ -118,6 +118,9 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("lobe_roughness_1", 1.3, 0.1, 3.0, "", "the wider lobe's roughness, times spec_roughness (Unreal: 1.3)"),
     Parameter("transmittance_intensity", 1.0, 0.0, 8.0, "",
               "light through thin skin from behind (1: the skin's profile as measured) [Jimenez et al. 2010]"),
+    Parameter("penumbra_mm", 4.0, 0.25, 8.0, "mm",
+              "radius on the skin of the shadow filter the scattered shadow reads: the wider, the further red "
+              "bleeds into shadow (skin's red edge response still holds 8 % at 4 mm) [FaceWorks]"),
     Parameter("curvature_scale", 1.0, 0.0, 4.0, "",
               "scales the surface curvature the pre-integrated diffuse reads (1: the mesh's own) [Penner 2011]"),
     # §6 rendering process
@@ -152,6 +155,9 @@ TECHNIQUES: tuple[Technique, ...] = (
               "times the colour map as a pigment modulation, as the path tracer sees the skin", ("color",)),
     Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
               "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
+    Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
+              "edge response per channel, so red light bleeds millimetres into shadow; the specular's shadow "
+              "stays sharp [NVIDIA FaceWorks, after Penner & Borshukov 2011]"),
     Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
               "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]", ("curvature",), derived=True),
 )
@@ -165,7 +171,8 @@ LAYERS: tuple[Layer, ...] = (
     Layer("translucency", "light through ears and nose: the Eq. 3-4 glow, and the transmittance"),
     Layer("rim", "the rim light"),
     Layer("ao", "the ambient-occlusion factor (data)", data=True),
-    Layer("shadow", "the shadow-map visibility of the key light (data)", data=True),
+    Layer("shadow", "the shadow-map visibility of the key light as the diffuse sees it, per channel (data; "
+                    "with shadow-penumbra, red reaches furthest into the shadow)", data=True),
     Layer("normals", "the shading normal in world space, encoded n*0.5+0.5 (data)", data=True),
     Layer("texture-space-irradiance", "§6: the diffuse light in UV space before the blur (skin turned away from the eye unlit)",
           texture_space=True),
@@ -212,6 +219,9 @@ class Shading:
 # The paper's additive terms (the ramp, Campin's SSS, rim light, Eq. 1's colour and Eq. 3-4) add light a
 # path tracer does not see (docs/accuracy.md); the physical look swaps them for the skin's own optics.
 PAPER_TERMS = ("ramp", "backscatter", "sss", "translucency", "rim", "specular", "env-specular", "oren-nayar")
+# shadow-penumbra is not among them: its 8-tap disc costs the physical pass 1.29x the paper's where the
+# look without it costs 1.18x, and at the references' 96 px a millimetre of bleed is not measurable (it
+# moved rel. RMSE* by under 0.003): docs/accuracy.md
 PHYSICAL_TERMS = ("specular-physical", "fresnel-diffuse", "pre-integrated", "transmittance", "skin-albedo")
 SHADINGS: tuple[Shading, ...] = (
     Shading("paper", "the paper's look (the default): every technique of §2-§5 at its default",

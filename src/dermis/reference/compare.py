@@ -69,6 +69,9 @@ MODES: tuple[Mode, ...] = (
          "transmittance", {"shadows": True, "specular-physical": True, "fresnel-diffuse": True}),
     Mode("pre-integrated", "that, with the pre-integrated skin diffuse from the profile",
          {"shadows": True, "specular-physical": True, "fresnel-diffuse": True, "pre-integrated": True}),
+    Mode("pre-integrated+penumbra", "that, with the shadows scattered through the profile (a wide disc filter and "
+         "the profile's edge response)", {"shadows": True, "specular-physical": True, "fresnel-diffuse": True,
+                                          "pre-integrated": True, "shadow-penumbra": True}),
     Mode("pre-integrated+transmittance", "that, with transmittance through thin skin from the shadow maps",
          {"shadows": True, "specular-physical": True, "fresnel-diffuse": True, "pre-integrated": True,
           "transmittance": True}),

@@ -39,7 +39,7 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 # Texture units: the map kinds first, then the renderer's own textures.
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_pre_integrated", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
+    ("t_ramps", "t_pre_integrated", "t_shadow_penumbra", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
      "t_shadow_atlas", "t_shadow_depth", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
@@ -212,7 +212,7 @@ class Renderer:
             environment = load_environment(scene.environment)
         self.set_environment(environment or default_environment())
         self._ramps = upload_ramps(self.ctx)
-        self._pre_integrated, self._pre_integrated_medium = None, None
+        self._skin_table_textures, self._skin_tables_medium = None, None
         self.shadow_size = int(shadow_size)
         # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
         # only the maps in use instead of every map for every light (GLSL 3.3 cannot index samplers).
@@ -405,29 +405,33 @@ class Renderer:
             self._pigment_scale = tuple(float(v) for v in pigment_scale(self.scene.maps.get("color")))
         return self._pigment_scale
 
-    def _pre_integrated_table(self):
-        """The pre-integrated diffuse table of the scene's skin (optics.pre_integrated), made once per medium."""
+    def _skin_tables(self):
+        """The scene's skin's tables (optics.pre_integrated, optics.shadow_penumbra), made once per medium."""
         medium = getattr(self.scene, "skin", None)
         if medium is None:
             from ..optics.medium import SKIN1 as medium
-        if self._pre_integrated is None or self._pre_integrated_medium != medium:
-            from ..optics.pre_integrated import medium_table
+        if self._skin_table_textures is None or self._skin_tables_medium != medium:
+            from ..optics import pre_integrated, shadow_penumbra
 
-            table = medium_table(medium)
-            if self._pre_integrated is not None:
-                self._pre_integrated.release()
-            h, w, _ = table.shape
-            self._pre_integrated = self.ctx.texture((w, h), 3, np.ascontiguousarray(table).tobytes(), dtype="f4")
-            self._pre_integrated.repeat_x = self._pre_integrated.repeat_y = False
-            self._pre_integrated_medium = medium
-        return self._pre_integrated
+            for texture in self._skin_table_textures or ():
+                texture.release()
+            self._skin_table_textures = []
+            for table in (pre_integrated.medium_table(medium), shadow_penumbra.medium_table(medium)):
+                h, w, channels = table.shape
+                texture = self.ctx.texture((w, h), channels, np.ascontiguousarray(table).tobytes(), dtype="f4")
+                texture.repeat_x = texture.repeat_y = False
+                self._skin_table_textures.append(texture)
+            self._skin_tables_medium = medium
+        return self._skin_table_textures
 
     def _bind_textures(self) -> None:
         for kind, unit in _MAP_UNITS.items():
             self._textures[kind].use(location=unit)
         self._packs.use()
         self._ramps.use(location=_OWN_UNITS["t_ramps"])
-        self._pre_integrated_table().use(location=_OWN_UNITS["t_pre_integrated"])
+        pre_integrated, penumbra = self._skin_tables()
+        pre_integrated.use(location=_OWN_UNITS["t_pre_integrated"])
+        penumbra.use(location=_OWN_UNITS["t_shadow_penumbra"])
         self._env_radiance.use(location=_OWN_UNITS["t_env_radiance"])
         self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_atlas"])
         # the same depths read as numbers, not compared: how deep the shaded point lies behind the
@@ -722,7 +726,8 @@ class Renderer:
         self._queries.clear()  # moderngl queries have no release; they go with the context
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
-        owned += [t for t in (self._vertex_table, self._triangle_table, self._pre_integrated) if t is not None]
+        owned += [t for t in (self._vertex_table, self._triangle_table) if t is not None]
+        owned += self._skin_table_textures or []
         owned += [self._shadow_fbo, self._shadow_atlas, self._shadow_depth_sampler]
         for obj in owned:
             obj.release()

@@ -48,8 +48,11 @@ def layer_defines() -> str:
 def prelude() -> str:
     """What every program gets after its #version line: the parameter block and layer indices."""
     from ..optics.pre_integrated import MAX_CURVATURE_PER_MM
+    from ..optics.shadow_penumbra import PENUMBRA_MM_RANGE
 
-    return glsl_declaration() + "\n" + layer_defines() + f"\n#define MAX_CURVATURE_PER_MM {MAX_CURVATURE_PER_MM:.6f}"
+    constants = (f"#define MAX_CURVATURE_PER_MM {MAX_CURVATURE_PER_MM:.6f}\n"
+                 f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})")
+    return glsl_declaration() + "\n" + layer_defines() + "\n" + constants
 
 
 def pack(params: Params) -> bytes:

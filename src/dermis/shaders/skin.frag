@@ -9,6 +9,7 @@
 #include "skin_backscatter.glsl"
 #include "skin_environment.glsl"
 #include "skin_shadow.glsl"
+#include "skin_shadow_penumbra.glsl"
 #include "skin_specular.glsl"
 #include "skin_specular_physical.glsl"
 #include "skin_pre_integrated.glsl"
@@ -40,14 +41,36 @@ layout(location = 0) out vec4 out_color;
 // and translucency, g/b = millimetres of skin per texel along u and v (the stretch map).
 layout(location = 1) out vec4 out_aux;
 
-// §3.3 Visibility at the surface from shadow map `slot`, whose light lies toward L: 1 lit, 0 in shadow.
-float shadow_visibility(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
+// The shadow-map coordinate of a point for map `slot`, whose light lies toward L.
+vec3 shadow_coordinate(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
     // normal offset: move the lookup off the surface by a few shadow texels, more at grazing light
     float texel = u_shadow_texel[slot];
     float grazing = 1.0 - clamp(dot(N_geom, L), 0.0, 1.0);
     vec3 p = world_pos + N_geom * (u_shadow_bias * texel * (0.5 + grazing));
     vec4 c = u_shadow_matrix[slot] * vec4(p, 1.0);
-    return mix(1.0, shadow_pcf(t_shadow_atlas, slot, c.xyz / c.w, u_shadow_softness), u_shadow_strength);
+    return c.xyz / c.w;
+}
+
+// §3.3 Visibility at the surface from shadow map `slot`: 1 lit, 0 in shadow.
+float shadow_visibility(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
+    vec3 c = shadow_coordinate(slot, world_pos, N_geom, L);
+    return mix(1.0, shadow_pcf(t_shadow_atlas, slot, c, u_shadow_softness), u_shadow_strength);
+}
+
+// The shadow through the skin's profile (rgb, for the diffuse) and the sharp shadow (a, for the
+// specular), from a disc u_penumbra_mm wide on the skin (skin_shadow_penumbra.glsl).
+vec4 shadow_visibility_penumbra(int slot, vec3 world_pos, vec3 world_pos_dx, vec3 world_pos_dy, vec3 N_geom, vec3 L) {
+    vec3 c = shadow_coordinate(slot, world_pos, N_geom, L);
+    vec2 slope = shadow_depth_slope(c, shadow_coordinate(slot, world_pos + world_pos_dx, N_geom, L),
+                                    shadow_coordinate(slot, world_pos + world_pos_dy, N_geom, L));
+    float texel_mm = u_shadow_texel[slot] * 1000.0 / u_scene.x;
+    float radius = clamp(u_penumbra_mm / texel_mm, 1.0, 32.0);   // texels; the disc's real width indexes the table
+    // the plane may pull a tap's depth by at most 4 disc radii (a surface 76 degrees from facing the light)
+    float max_depth = 4.0 * radius * u_shadow_texel[slot] / length(vec3(u_shadow_inverse[slot][2]));
+    float lit = shadow_disc(t_shadow_atlas, slot, c, slope, max_depth, radius, penumbra_turn(gl_FragCoord.xy));
+    vec4 scattered = shadow_penumbra(t_shadow_penumbra, lit, radius * texel_mm, PENUMBRA_MM_RANGE);
+    scattered.a = shadow_sharp(scattered.a, radius * texel_mm, texel_mm);
+    return mix(vec4(1.0), scattered, u_shadow_strength);
 }
 
 // Every technique at one surface point: the shaded colour (or the layer asked for) and the aux
@@ -79,11 +102,21 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     // --- shadow visibility of each light, once; then how lit the texel is, in [0, 1], from the
     // blurred normal: that luminance drives Eq. 1, the detail strength and Eq. 2
     float visibility[MAX_LIGHTS] = float[MAX_LIGHTS](1.0, 1.0, 1.0, 1.0);
+    vec3 diffuse_visibility[MAX_LIGHTS] = vec3[MAX_LIGHTS](vec3(1.0), vec3(1.0), vec3(1.0), vec3(1.0));
 #ifdef TECH_SHADOWS
     for (int slot = 0; slot < shadow_count(); ++slot) {   // once per map, not per light and map
         vec3 E;
         int i = shadow_light(slot);
-        visibility[i] = shadow_visibility(slot, v_world_pos, N_geom, light_direction(i, v_world_pos, E));
+        vec3 L = light_direction(i, v_world_pos, E);
+#if defined(TECH_SHADOW_PENUMBRA) && !defined(TS_IRRADIANCE)
+        // (in texture space the blur after the light pass scatters the shadow itself)
+        vec4 shadow = shadow_visibility_penumbra(slot, v_world_pos, s.world_pos_dx, s.world_pos_dy, N_geom, L);
+        visibility[i] = shadow.a;
+        diffuse_visibility[i] = shadow.rgb;
+#else
+        visibility[i] = shadow_visibility(slot, v_world_pos, N_geom, L);
+        diffuse_visibility[i] = vec3(visibility[i]);
+#endif
     }
 #endif
     // how deep each shadowing light's first surface lies before this point, mm (transmittance)
@@ -160,13 +193,13 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     // --- direct light
     vec3 direct = vec3(0.0), spec = vec3(0.0), sweat = vec3(0.0), glow = vec3(0.0), light_level = vec3(0.0);
     vec3 spec_physical = vec3(0.0), transmitted = vec3(0.0);
-    float key_visibility = 1.0;
+    vec3 key_visibility = vec3(1.0);   // the diffuse's, per channel (the shadow layer)
     for (int i = 0; i < light_count(); ++i) {
         vec3 E;
         vec3 L = light_direction(i, v_world_pos, E);
         float NoL = dot(N, L);
         float vis = visibility[i];
-        if (i == 0) key_visibility = vis;
+        if (i == 0) key_visibility = diffuse_visibility[i];
         light_level += E;
 #ifdef TECH_OREN_NAYAR
         float d = diffuse_oren_nayar(N, L, V, u_oren_nayar_sigma * roughness);
@@ -175,14 +208,14 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
 #endif
 #if defined(TECH_PRE_INTEGRATED)
         // per channel, red from the blurred normal (its detail is what the profile blurs away) to blue
-        // from the detail one; shadows multiply, as FaceWorks does without its penumbra table
+        // from the detail one; the shadow scattered through the profile when shadow-penumbra is on
         vec3 response = diffuse_pre_integrated_per_channel(t_pre_integrated, N_blurred, N, L, curvature,
-                                                           MAX_CURVATURE_PER_MM) * vis;
+                                                           MAX_CURVATURE_PER_MM) * diffuse_visibility[i];
 #elif defined(TECH_RAMP)
         vec3 response = diffuse_ramp(t_ramps, ramp_coordinate(NoL > 0.0 ? d : NoL, vis), u_ramp_outdoor,
                                      d * vis, u_ramp_strength);
 #else
-        vec3 response = vec3(d * vis);
+        vec3 response = d * diffuse_visibility[i];
 #endif
 #ifdef TECH_FRESNEL_DIFFUSE
         response *= fresnel_transmittance(NoL, NoV, u_boundary_f0);
