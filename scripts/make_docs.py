@@ -67,6 +67,11 @@ TECHNIQUE_DOCS = {
     "pre-integrated": ("physical", "D(theta, rho) = int cos+(theta + x) R(2 rho sin(x/2)) dx / int R(2 rho sin(x/2)) dx "
                        "replaces max(N.L, 0), by the blurred normal's N.L and the curvature 1/rho = |dN| / |dP| "
                        "[Penner & Borshukov 2011]; R the skin's profile (dermis.optics)", ["curvature_scale"], "diffuse"),
+    "shadow-penumbra": ("physical", "s = the lit fraction of a disc of radius rho (8 taps, receiver-plane bias); x = rho "
+                        "S^-1(s), S(x) = 1/2 + (asin x + x sqrt(1 - x^2)) / pi; diffuse visibility per channel = "
+                        "(E(x) - E(-rho)) / (E(rho) - E(-rho)), E the profile's response to a straight shadow edge "
+                        "(dermis.optics.shadow_penumbra) [FaceWorks' penumbra table]; specular: saturate(1/2 + x / texel)",
+                        ["penumbra_mm"], "shadow"),
     "skin-albedo": ("physical", "albedo = Rd min(colourMap s, 1): Rd the skin's total diffuse reflectance from its coefficients "
                     "(the transport equation, dermis.optics), s = 1 / the colour map's 99th percentile per channel "
                     "(the pigment modulation the path tracer filters by)", [], "diffuse"),
