@@ -10,8 +10,8 @@ from scipy.ndimage import binary_erosion
 
 from dermis.optics.burley import profile_per_mm2
 from dermis.optics.medium import SKIN1
-from dermis.optics.shadow_penumbra import (PENUMBRA_MM_RANGE, disc_lit_fraction, disc_position, edge_response,
-                                           medium_table)
+from dermis.optics.edge import edge_response
+from dermis.optics.shadow_penumbra import PENUMBRA_MM_RANGE, disc_lit_fraction, disc_position, medium_table
 from dermis.optics.transmittance import skin_shape_length_mm
 from dermis.render.renderer import Renderer
 from dermis.scene.lights import Light

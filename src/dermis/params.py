@@ -123,6 +123,9 @@ PARAMETERS: tuple[Parameter, ...] = (
               "bleeds into shadow (skin's red edge response still holds 8 % at 4 mm) [FaceWorks]"),
     Parameter("curvature_scale", 1.0, 0.0, 4.0, "",
               "scales the surface curvature the pre-integrated diffuse reads (1: the mesh's own) [Penner 2011]"),
+    # diffusion passes on the skin's profile (beyond the paper)
+    Parameter("sss_samples", 17.0, 3.0, 63.0, "",
+              "taps per 1D pass of the separable SSS kernel (rounded to odd) [Jimenez et al. 2015: 17 for close-ups]"),
     # §6 rendering process
     Parameter("ts_blur_mm", 4.0, 0.0, 30.0, "mm", "texture-space blur radius on the skin where the mask is 1, §6"),
     Parameter("ts_blur_min", 0.25, 0.0, 1.0, "", "fraction of that radius where the mask is 0 (the skin's base softness), §6"),
@@ -158,6 +161,9 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
               "edge response per channel, so red light bleeds millimetres into shadow; the specular's shadow "
               "stays sharp [NVIDIA FaceWorks, after Penner & Borshukov 2011]"),
+    Technique("separable-sss", False, "separable screen-space subsurface scattering: the diffuse light blurred on "
+              "screen by two 1D passes with a kernel from the skin's profile in millimetres, depth-aware at "
+              "silhouettes, the specular added after [Jimenez et al. 2015]"),
     Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
               "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]", ("curvature",), derived=True),
 )
@@ -165,6 +171,7 @@ TECHNIQUES: tuple[Technique, ...] = (
 LAYERS: tuple[Layer, ...] = (
     Layer("final", "the full shaded image"),
     Layer("diffuse", "diffuse light on the colour map: lights through the ramp, environment, occlusion, shadows"),
+    Layer("diffuse-blurred", "the diffuse light after the separable SSS passes (with separable-sss off: as diffuse)"),
     Layer("specular", "oily Blinn-Phong specular and cube-map reflections"),
     Layer("perspiration", "the sweat beads' specular alone"),
     Layer("sss", "the Eq. 2 subsurface colour added to the skin"),

@@ -1,13 +1,8 @@
 """Shadows through the skin's profile: light scatters a few millimetres past a shadow's edge.
 
 A shadow map says, per point, whether the light reaches it; under skin, a point just inside a
-sharp shadow still receives the light that entered beside it. Across a straight edge (lit for x > 0)
-the light at x is the profile's edge response
-
-    E(x) = int_{u < x} int R(|(u, y)|) dy du / int int R = 1 - int_{|x|}^inf p(r) acos(|x| / r) / pi dr  (x < 0),
-
-p(r) = 2 pi r R(r) the profile's energy per radius (a ring of radius r > |x| has the share
-acos(|x| / r) / pi of itself beyond the edge), and E(x) = 1 - E(-x).
+sharp shadow still receives the light that entered beside it: across a straight edge, the profile's
+edge response E(x) (optics.edge).
 
 A single pass knows only a filtered shadow: the lit fraction s of a disc of radius rho (mm on the
 skin) around the point, which is S(x / rho) = 1/2 + (asin(x / rho) + x / rho sqrt(1 - x^2 / rho^2)) / pi
@@ -28,9 +23,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from .edge import edge_response
+
 PENUMBRA_MM_RANGE = (0.25, 8.0)  # disc radii on the skin the rows cover, mm
 TABLE_SIZE = (64, 16)  # (lit fraction, radius) texels
-_RADIUS_SAMPLES = 4096
 
 
 def disc_lit_fraction(x) -> np.ndarray:
@@ -43,25 +39,6 @@ def disc_position(lit_fraction) -> np.ndarray:
     """The inverse of :func:`disc_lit_fraction`: the signed distance in radii, in [-1, 1]."""
     x = np.linspace(-1.0, 1.0, 8193)
     return np.interp(np.clip(lit_fraction, 0.0, 1.0), disc_lit_fraction(x), x)
-
-
-def edge_response(x_mm, profile) -> np.ndarray:
-    """E(x) per channel (shape of ``x_mm`` plus 3) for ``profile(r_mm)`` giving R(r) of shape (..., 3)."""
-    x = np.asarray(x_mm, np.float64)
-    a = np.abs(x).reshape(-1)
-    r_max = 200.0  # mm: far past any skin's reach
-    # each |x| gets its own log grid from |x| out, so a ring just past the edge is resolved as well as a far one
-    start = np.clip(a, 1e-5, r_max / 2.0)
-    r = np.geomspace(start, r_max, _RADIUS_SAMPLES, axis=1)  # (n, samples)
-    weight = np.arccos(np.clip(a[:, None] / r, -1.0, 1.0)) / np.pi
-    p = r[..., None] * profile(r[..., None])  # (n, samples, 3); 2 pi dropped: it cancels
-    beyond = np.trapezoid(p * weight[..., None], r[..., None], axis=1)
-    rr = np.geomspace(1e-5, r_max, _RADIUS_SAMPLES)
-    total = np.trapezoid(rr[:, None] * profile(rr[:, None]), rr, axis=0)
-    # a = 0 sits on the edge: half the energy each side (the grid above starts at 1e-5 mm, not 0)
-    shadowed_side = np.where(a[:, None] < 1e-9, 0.5, beyond / total)
-    response = np.where((x.reshape(-1) < 0.0)[:, None], shadowed_side, 1.0 - shadowed_side)
-    return response.reshape(x.shape + (3,))
 
 
 def penumbra_table(profile, size=TABLE_SIZE) -> np.ndarray:

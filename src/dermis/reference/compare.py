@@ -75,6 +75,11 @@ MODES: tuple[Mode, ...] = (
     Mode("pre-integrated+transmittance", "that, with transmittance through thin skin from the shadow maps",
          {"shadows": True, "specular-physical": True, "fresnel-diffuse": True, "pre-integrated": True,
           "transmittance": True}),
+    # diffusion passes on the same profile: the physical look with the pre-integrated diffuse swapped for them
+    Mode("separable-sss", "the physical look with the diffuse blurred on screen by the separable SSS passes "
+         "instead of pre-integrated [Jimenez et al. 2015]",
+         {**next(shading.techniques for shading in SHADINGS if shading.name == "physical"),
+          "pre-integrated": False, "separable-sss": True}, base="defaults"),
     Mode("physical", "the physical look whole (--shading physical): the defaults with the paper's additive terms off",
          next(shading.techniques for shading in SHADINGS if shading.name == "physical"), base="defaults"),
 )

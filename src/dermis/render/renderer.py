@@ -7,6 +7,8 @@ per technique variant and cached.
 
 from __future__ import annotations
 
+import math
+
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -39,7 +41,7 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 # Texture units: the map kinds first, then the renderer's own textures.
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_pre_integrated", "t_shadow_penumbra", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
+    ("t_ramps", "t_pre_integrated", "t_shadow_penumbra", "t_sss_kernel", "t_sss_source", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
      "t_shadow_atlas", "t_shadow_depth", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
@@ -102,6 +104,16 @@ class _VisibilityTargets:
 
 
 @dataclass
+class _SeparableSssTargets:
+    """The separable SSS passes: the shading's three targets, and the light they blur, x then y."""
+    shaded: object         # resolved colour, aux and the light to blur (a: distance to the eye)
+    scattered: tuple       # (framebuffer, texture) x 2, float: shaded into the first, blurred along x into the second
+
+    def release(self) -> None:
+        _release_framebuffers(views=(self.shaded,), owners=tuple(f for f, _ in self.scattered))
+
+
+@dataclass
 class _Targets:
     """The frame's targets at one size; each shading path's own are made when first used."""
     size: tuple[int, int]
@@ -113,9 +125,10 @@ class _Targets:
     output: dict
     forward: _ForwardTargets | None = None
     visibility: _VisibilityTargets | None = None
+    separable_sss: _SeparableSssTargets | None = None
 
     def release(self) -> None:
-        for group in (self.forward, self.visibility):
+        for group in (self.forward, self.visibility, self.separable_sss):
             if group is not None:
                 group.release()
         _release_framebuffers(views=(), owners=(self.resolved, self.resolved_aux, *(f for f, _ in self.post),
@@ -213,6 +226,7 @@ class Renderer:
         self.set_environment(environment or default_environment())
         self._ramps = upload_ramps(self.ctx)
         self._skin_table_textures, self._skin_tables_medium = None, None
+        self._sss_kernel_texture, self._sss_kernel_key = None, None
         self.shadow_size = int(shadow_size)
         # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
         # only the maps in use instead of every map for every light (GLSL 3.3 cannot index samplers).
@@ -380,6 +394,19 @@ class Renderer:
                 ctx.framebuffer(color_attachments=[coverage]), coverage, CoverageCells(self, size))
         return targets.visibility
 
+    def _separable_sss_targets(self, targets: _Targets) -> _SeparableSssTargets:
+        if targets.separable_sss is None:
+            ctx, size = self.ctx, targets.size
+            scattered = []
+            for _ in range(2):
+                texture = ctx.texture(size, 4, dtype="f4")  # float: the distance to the eye rides in alpha
+                texture.repeat_x = texture.repeat_y = False
+                scattered.append((ctx.framebuffer(color_attachments=[texture]), texture))
+            shaded = ctx.framebuffer(color_attachments=[targets.resolved_texture, targets.resolved_aux_texture,
+                                                        scattered[0][1]])
+            targets.separable_sss = _SeparableSssTargets(shaded, tuple(scattered))
+        return targets.separable_sss
+
     def _release_targets(self) -> None:
         self._targets.release()
         self._targets = None
@@ -423,6 +450,49 @@ class Renderer:
                 self._skin_table_textures.append(texture)
             self._skin_tables_medium = medium
         return self._skin_table_textures
+
+    def _sss_kernel(self, params: Params):
+        """The separable SSS kernel of the scene's skin at ``sss_samples`` taps (optics.separable_kernel)."""
+        from ..optics.separable_kernel import medium_kernel
+
+        medium = getattr(self.scene, "skin", None)
+        if medium is None:
+            from ..optics.medium import SKIN1 as medium
+        samples = int(round(params["sss_samples"])) // 2 * 2 + 1
+        key = (medium, samples)
+        if self._sss_kernel_key != key:
+            if self._sss_kernel_texture is not None:
+                self._sss_kernel_texture.release()
+            table = medium_kernel(medium, samples)
+            self._sss_kernel_texture = self.ctx.texture((len(table), 1), 4, np.ascontiguousarray(table).tobytes(),
+                                                        dtype="f4")
+            self._sss_kernel_texture.filter = (self.ctx.NEAREST, self.ctx.NEAREST)
+            self._sss_kernel_key = key
+        return self._sss_kernel_texture
+
+    def _separable_sss_pass(self, targets: _Targets, hdr, params: Params):
+        """PASS 4b: the scattered light blurred along x, then along y with the rest added (sss_blur.frag),
+        over the covered cells; returns the HDR texture."""
+        sss = targets.separable_sss
+        cells = targets.visibility.cells
+        camera = self.camera()
+        mm_per_pixel = (2.0 * math.tan(math.radians(camera.fov_y) / 2.0) / self.size[1]
+                        * 1000.0 / self.scene.units_per_meter)
+        self._sss_kernel(params).use(location=_OWN_UNITS["t_sss_kernel"])
+        # x: the first target into the second; y: the second back into the first, the rest added
+        for final, direction, (_, source), (target_fbo, _) in (
+                (False, (1.0, 0.0), sss.scattered[0], sss.scattered[1]),
+                (True, (0.0, 1.0), sss.scattered[1], sss.scattered[0])):
+            program = self._program("cells.vert", "sss_blur.frag", frozenset({"SSS_FINAL"}) if final else frozenset())
+            draw_into(target_fbo, (0, 0, *self.size))
+            target_fbo.clear(0.0, 0.0, 0.0, 0.0)  # the passes write the covered cells; the rest reads as nothing
+            source.use(location=_OWN_UNITS["t_sss_source"])
+            hdr.use(location=_OWN_UNITS["t_hdr"])
+            targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
+            set_uniform(program, "u_direction", direction)
+            set_uniform(program, "u_mm_per_pixel", mm_per_pixel)
+            cells.draw(program)
+        return sss.scattered[0][1]
 
     def _bind_textures(self) -> None:
         for kind, unit in _MAP_UNITS.items():
@@ -608,10 +678,22 @@ class Renderer:
         post_blur = params.enabled("post-blur") and not spec.data
         cull = ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE
         visibility = self.visibility_buffer and self._vertex_table is not None  # no tables: too big a mesh
+        separable_sss = params.enabled("separable-sss") and layer in ("final", "diffuse-blurred")
+        if separable_sss and pipeline != "single-pass":
+            raise DermisError("separable-sss blurs on screen and the texture-space pipeline blurs in UV space: "
+                              "use one (--disable separable-sss, or --pipeline single-pass)")
+        if separable_sss and not visibility:
+            raise DermisError("separable-sss needs the visibility buffer (it shades the light to blur apart once "
+                              "per pixel): not with forward shading or a mesh too large for its tables")
         if visibility:
-            hdr = self._shade_visibility_buffer(targets, defines, cull)
+            hdr = self._shade_visibility_buffer(targets, defines | ({"SEPARABLE_SSS"} if separable_sss else set()),
+                                                cull, separable_sss)
         else:
             hdr = self._shade_forward(targets, defines, cull, post_blur)
+        if separable_sss:
+            with self._pass("separable-sss"):
+                ctx.enable_only(ctx.NOTHING)
+                hdr = self._separable_sss_pass(targets, hdr, params)
 
         # --- PASS 5 (post-blur only): blur where Eq. 4's translucency says, u then v
         ctx.disable(ctx.DEPTH_TEST)
@@ -652,7 +734,7 @@ class Renderer:
                 self._fullscreen(post)
         return out, ("f1" if encoding == "srgb" else "f4")
 
-    def _shade_visibility_buffer(self, targets, defines, cull):
+    def _shade_visibility_buffer(self, targets, defines, cull, separable_sss: bool = False):
         """PASS 3a: triangle ids per sample; 3b: the screen cells they cover; 3c: the skin shader once
         per pixel over those cells (shaders/visibility.glsl), resolved. Returns the HDR texture
         (premultiplied colour, alpha = coverage)."""
@@ -671,9 +753,10 @@ class Renderer:
             if multisampled:  # resolved, an id is > 0 where any sample shows a triangle
                 ctx.copy_framebuffer(v.coverage, v.visibility)
             v.cells.find(v.coverage_texture if multisampled else v.visibility_texture)
+        shaded = self._separable_sss_targets(targets).shaded if separable_sss else v.shaded
         with self._pass("shade"):
-            draw_into(v.shaded, (0, 0, *self.size))
-            v.shaded.clear(0.0, 0.0, 0.0, 0.0)
+            draw_into(shaded, (0, 0, *self.size))
+            shaded.clear(0.0, 0.0, 0.0, 0.0)
             v.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
             self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
             self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
@@ -728,6 +811,7 @@ class Renderer:
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
         owned += [t for t in (self._vertex_table, self._triangle_table) if t is not None]
         owned += self._skin_table_textures or []
+        owned += [self._sss_kernel_texture] if self._sss_kernel_texture is not None else []
         owned += [self._shadow_fbo, self._shadow_atlas, self._shadow_depth_sampler]
         for obj in owned:
             obj.release()

@@ -40,6 +40,11 @@ layout(location = 0) out vec4 out_color;
 // §6 "the alpha value of the first pass"). Texture-space pass: r = the blur mask from sssFactor
 // and translucency, g/b = millimetres of skin per texel along u and v (the stretch map).
 layout(location = 1) out vec4 out_aux;
+#ifdef SEPARABLE_SSS
+// Third target, for the separable SSS passes (sss_blur.frag): the light they blur, apart from the rest.
+layout(location = 2) out vec4 out_scattered;
+vec3 g_scattered = vec3(0.0);
+#endif
 
 // The shadow-map coordinate of a point for map `slot`, whose light lies toward L.
 vec3 shadow_coordinate(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
@@ -315,9 +320,21 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     out_color = vec4(light, 1.0);
     out_aux = vec4(max(scatter, glow_mask), length(s.world_pos_dx) * mm, length(s.world_pos_dy) * mm, 1.0);
 #else
-    out_color = vec4(select_layer(layer_index(), color, diffuse, specular, perspiration, sss, translucency, rim,
-                                  occlusion, key_visibility, N), 1.0);
+    vec3 shown = select_layer(layer_index(), color, diffuse, specular, perspiration, sss, translucency, rim,
+                              occlusion, key_visibility, N);
     out_aux = vec4(glow_mask, 0.0, 0.0, 1.0);
+#ifdef SEPARABLE_SSS
+    // the passes blur the diffuse light and the light through thin skin (it scatters too) and add the
+    // rest after; the diffuse-blurred layer is the diffuse alone, blurred. The colour map filters half
+    // on the way in and half on the way out [d'Eon et al. 2007], as the path tracer's pigment boundary
+    // does: the light is blurred over sqrt(albedo), and the exit's sqrt(albedo) rides in aux.gba
+    vec3 scattered = layer_index() == LAYER_FINAL ? diffuse + translucency : diffuse;
+    shown -= scattered;
+    vec3 exit_filter = sqrt(max(albedo, vec3(1e-4)));
+    g_scattered = scattered / exit_filter;
+    out_aux.gba = exit_filter;
+#endif
+    out_color = vec4(shown, 1.0);
 #endif
 }
 

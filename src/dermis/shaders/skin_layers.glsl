@@ -3,6 +3,7 @@
 vec3 select_layer(int layer, vec3 final_color, vec3 diffuse, vec3 specular, vec3 perspiration, vec3 sss,
                   vec3 translucency, vec3 rim, float occlusion, vec3 shadow, vec3 N) {
     if (layer == LAYER_DIFFUSE) return diffuse;
+    if (layer == LAYER_DIFFUSE_BLURRED) return diffuse;   // blurred after, by the separable SSS passes
     if (layer == LAYER_SPECULAR) return specular;
     if (layer == LAYER_PERSPIRATION) return perspiration;
     if (layer == LAYER_SSS) return sss;

@@ -90,8 +90,12 @@ void main() {
         if (votes > best) { best = votes; id = candidate; }
     }
     vec4 c, x;
-    shade_skin(reconstruct_surface_point(max(int(id) - 1, 0), gl_FragCoord.xy, size), c, x);
+    SurfacePoint surface = reconstruct_surface_point(max(int(id) - 1, 0), gl_FragCoord.xy, size);
+    shade_skin(surface, c, x);
     float weight = covered / float(u_samples);
     out_color = c * weight;
     out_aux = x * weight;
+#ifdef SEPARABLE_SSS
+    out_scattered = vec4(g_scattered * weight, covered > 0.0 ? length(surface.world_pos - u_camera_pos.xyz) : 0.0);
+#endif
 }
