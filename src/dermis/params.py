@@ -164,6 +164,9 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("separable-sss", False, "separable screen-space subsurface scattering: the diffuse light blurred on "
               "screen by two 1D passes with a kernel from the skin's profile in millimetres, depth-aware at "
               "silhouettes, the specular added after [Jimenez et al. 2015]"),
+    Technique("sum-of-gaussians", False, "texture-space diffusion by the skin's profile as a sum of six Gaussians, "
+              "each a separable blur of the last, stretch-corrected, weighted per channel, instead of the paper's "
+              "single spatially varying blur (texture-space pipeline) [d'Eon, Luebke & Enderton 2007]"),
     Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
               "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]", ("curvature",), derived=True),
 )

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -157,3 +158,36 @@ def fit_gaussians_to_profile(profile_per_mm2, total, *, count: int = 6, range_mm
     values = np.asarray(profile_per_mm2(r), np.float64).reshape(len(mid), len(x), -1)
     energy = (2.0 * math.pi * r.reshape(len(mid), len(x), 1) * values * (half[:, None] * w[None, :])[..., None]).sum(axis=1)
     return fit_gaussians(edges, energy, total, count=count, range_mm=range_mm)
+
+
+@lru_cache(maxsize=8)
+def medium_gaussians(medium, count: int = 6) -> GaussianFit:
+    """A skin medium's profile as ``count`` Gaussians: fitted to its stored Monte-Carlo walk for Jensen's
+    skin1/skin2, else to Burley's profile with the medium's length (optics.transmittance)."""
+    from .burley import profile_per_mm2
+    from .medium import MEDIA
+    from .random_walk import stored_walk
+    from .transmittance import skin_shape_length_mm
+
+    if MEDIA.get(medium.name) == medium:
+        walk = stored_walk(medium.name)
+        return fit_gaussians(walk.edges_mm, walk.bin_energy, walk.reflectance, count=count)
+    d_mm = skin_shape_length_mm(medium)
+    albedo = np.asarray(medium.realtime_albedo, np.float64)
+    return fit_gaussians_to_profile(lambda r: profile_per_mm2(np.maximum(r, 1e-5)[:, None], albedo, d_mm), albedo,
+                                    count=count)
+
+
+def diffusion_stages(fit: GaussianFit) -> list[tuple[float, tuple[float, float, float]]]:
+    """The chain of blurs that makes a sum of Gaussians [d'Eon et al. 2007, Sec. 3]: each Gaussian is a
+    blur of the previous one by the difference of their variances (Gaussians convolve by adding
+    them), so per stage (sigma of that extra blur in mm, the stage's weight per channel, normalised so
+    each channel's weights sum to 1: the albedo is applied after)."""
+    order = np.argsort(fit.variances_mm2)
+    variances = fit.variances_mm2[order]
+    weights = fit.weights[order] / fit.weights.sum(axis=0)
+    stages, previous = [], 0.0
+    for v, w in zip(variances, weights):
+        stages.append((math.sqrt(max(float(v) - previous, 0.0)), tuple(float(x) for x in w)))
+        previous = float(v)
+    return stages

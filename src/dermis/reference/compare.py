@@ -80,6 +80,10 @@ MODES: tuple[Mode, ...] = (
          "instead of pre-integrated [Jimenez et al. 2015]",
          {**next(shading.techniques for shading in SHADINGS if shading.name == "physical"),
           "pre-integrated": False, "separable-sss": True}, base="defaults"),
+    Mode("texture-space-gaussians", "the physical look lit in texture space and diffused there by the profile as "
+         "a sum of six Gaussians instead of pre-integrated [d'Eon et al. 2007]",
+         {**next(shading.techniques for shading in SHADINGS if shading.name == "physical"),
+          "pre-integrated": False, "sum-of-gaussians": True}, base="defaults", pipeline="texture-space"),
     Mode("physical", "the physical look whole (--shading physical): the defaults with the paper's additive terms off",
          next(shading.techniques for shading in SHADINGS if shading.name == "physical"), base="defaults"),
 )

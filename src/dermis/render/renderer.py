@@ -592,8 +592,17 @@ class Renderer:
             ts.light_pass(self, skin, coverage)
         with self._pass("ts-dilate"):
             ts.dilate_pass(self, dilate, _OWN_UNITS)
-        with self._pass("ts-blur"):
-            ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)
+        if params.enabled("sum-of-gaussians"):
+            from ..optics.gaussians import diffusion_stages, medium_gaussians
+            from ..optics.medium import SKIN1
+
+            stages = diffusion_stages(medium_gaussians(getattr(self.scene, "skin", None) or SKIN1))
+            with self._pass("ts-gaussians"):
+                ts.gaussian_pass(self, self._program("cells.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"})),
+                                 self._program("cells.vert", "ts_sum.frag"), stages, _OWN_UNITS)
+        else:
+            with self._pass("ts-blur"):
+                ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)
         return ts
 
     def _texture_space_layer(self, ts: TextureSpace, spec, params, encoding: str) -> np.ndarray:

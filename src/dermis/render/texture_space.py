@@ -21,7 +21,7 @@ from .context import draw_into
 from .shader_source import set_uniform
 
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
-DILATE_TEXELS = 4
+DILATE_TEXELS = 8  # the sum of Gaussians needs more than the 4 the paper's blur did: its widest reaches 3 x 4 mm
 
 
 def auto_ts_size(head_height_pixels: float) -> int:
@@ -47,6 +47,7 @@ class TextureSpace:
         self.light, self.aux = target(), target()          # TS-1
         self.dilated_light, self.dilated_aux = target(), target()  # TS-2
         self.half, self.blurred = target(), target()        # TS-3 (u, then v)
+        self.stages = None  # the sum of Gaussians' two chain targets and their framebuffers, made on first use
         self.fbo_lit = ctx.framebuffer(color_attachments=[self.light, self.aux])
         self.fbo_dilated = ctx.framebuffer(color_attachments=[self.dilated_light, self.dilated_aux])
         self.fbo_half = ctx.framebuffer(color_attachments=[self.half])
@@ -115,6 +116,44 @@ class TextureSpace:
             # lookup (divided by coverage) and the blur's taps (weighted by it) both ignore
             self.cells.draw(blur_program)
 
+    def gaussian_pass(self, renderer, blur_program, sum_program, stages, units) -> None:
+        """PASS TS-3, sum of Gaussians [d'Eon et al. 2007]: the dilated light blurred by a chain of
+        separable Gaussians (``stages``: the extra sigma in mm of each over the last, and its weights
+        per channel), each added into ``self.blurred`` with its weights. The chain uses ts_blur.frag
+        with the mask's say switched off (u_radius_min 1): every texel gets the profile's widths."""
+        ctx = self.ctx
+        if self.stages is None:
+            textures = []
+            for _ in range(2):
+                t = ctx.texture((self.size, self.size), 4, dtype="f2")
+                t.repeat_x = t.repeat_y = False
+                textures.append((ctx.framebuffer(color_attachments=[t]), t))
+            self.stages = tuple(textures)
+        size = (0, 0, self.size, self.size)
+        draw_into(self.fbo_blurred, size)
+        self.fbo_blurred.clear(0.0, 0.0, 0.0, 0.0)
+        self.dilated_aux.use(location=units["t_ts_mask"])
+        set_uniform(blur_program, "u_radius_min", 1.0)
+        current = self.dilated_light
+        for i, (sigma_mm, weights) in enumerate(stages):
+            if sigma_mm > 0.0:
+                set_uniform(blur_program, "u_radius_mm", 2.0 * sigma_mm)  # the shader's radius is 2 sigma
+                out_fbo, out_texture = self.stages[i % 2]
+                for source, fbo, direction in ((current, self.fbo_half, (1.0, 0.0)), (self.half, out_fbo, (0.0, 1.0))):
+                    draw_into(fbo, size)
+                    fbo.clear(0.0, 0.0, 0.0, 0.0)
+                    source.use(location=units["t_ts_light"])
+                    set_uniform(blur_program, "u_direction", direction)
+                    self.cells.draw(blur_program)
+                current = out_texture
+            draw_into(self.fbo_blurred, size)
+            ctx.enable(ctx.BLEND)
+            ctx.blend_func = ctx.ONE, ctx.ONE
+            current.use(location=units["t_ts_light"])
+            set_uniform(sum_program, "u_weights", weights)
+            self.cells.draw(sum_program)
+            ctx.disable(ctx.BLEND)
+
     def read(self, which: str) -> np.ndarray:
         """A stage as (size, size, 4) float32, row 0 = v 0 (the top of the texture image)."""
         texture = {"irradiance": self.light, "blurred": self.blurred, "mask": self.aux}[which]
@@ -125,5 +164,8 @@ class TextureSpace:
         for obj in (self.fbo_lit, self.fbo_dilated, self.fbo_half, self.fbo_blurred, self.light, self.aux,
                     self.dilated_light, self.dilated_aux, self.half, self.blurred, self.fbo_dilation, self.dilation):
             obj.release()
+        for fbo, texture in self.stages or ():
+            fbo.release()
+            texture.release()
         if self.cells is not None:
             self.cells.release()

@@ -9,7 +9,13 @@ uniform float u_radius_min;     // fraction of the radius where the mask is 0
 
 layout(location = 0) out vec4 out_light;
 
-#define PAIRS 3   // bilinear fetches per side, each the weighted sum of two neighbouring samples
+// bilinear fetches per side, each the weighted sum of two neighbouring samples; the sum of Gaussians'
+// chain takes twice as many (its widest Gaussians would sample their source every 7 texels with 3)
+#ifdef GAUSSIAN_CHAIN
+#define PAIRS 6
+#else
+#define PAIRS 3
+#endif
 
 // Gaussian sigma in texels for this texel: the mask scales the radius in mm, the stretch map
 // turns mm into texels along the blur direction.
