@@ -72,6 +72,14 @@ TECHNIQUE_DOCS = {
                         "(E(x) - E(-rho)) / (E(rho) - E(-rho)), E the profile's response to a straight shadow edge "
                         "(dermis.optics.shadow_penumbra) [FaceWorks' penumbra table]; specular: saturate(1/2 + x / texel)",
                         ["penumbra_mm"], "shadow"),
+    "separable-sss": ("diffusion", "D'(p) = sum_i k_i D(p + o_i / mm_per_px(p) dir), x then y; k = the profile's line-spread "
+                      "function binned at o_i = reach t|t| (t even in [-1, 1]), so a straight edge gets the profile's edge "
+                      "response; a tap's light is replaced by the centre's as |dz| passes |o_i| (follow the surface); "
+                      "the light is blurred over sqrt(albedo) and multiplied by it after [Jimenez et al. 2015, d'Eon 2007]",
+                      ["sss_samples"], "diffuse-blurred"),
+    "sum-of-gaussians": ("diffusion", "L_1 = irradiance, L_i = G(v_i - v_(i-1)) * L_(i-1) (separable, in mm through the stretch "
+                         "map), diffuse = sum_i w_i L_i per channel; v_i, w_i fitted to the skin's Monte-Carlo profile "
+                         "(dermis.optics.gaussians) [d'Eon, Luebke & Enderton 2007]", [], "final"),
     "skin-albedo": ("physical", "albedo = Rd min(colourMap s, 1): Rd the skin's total diffuse reflectance from its coefficients "
                     "(the transport equation, dermis.optics), s = 1 / the colour map's 99th percentile per channel "
                     "(the pigment modulation the path tracer filters by)", [], "diffuse"),
@@ -108,8 +116,10 @@ def render_pictures(ctx=None) -> None:
             on, off = sweaty.copy(), sweaty.copy()
             on.set_technique(t.name, True)
             off.set_technique(t.name, False)
-            tiles = [renderer.render(p, size=(240, 240))[..., :3] for p in (off, on)]
-            tiles.append(renderer.render(on, layer=TECHNIQUE_DOCS[t.name][3], size=(240, 240))[..., :3])
+            # the sum of Gaussians replaces the texture-space pipeline's blur: shown there, on and off
+            pipeline = "texture-space" if t.name == "sum-of-gaussians" else "single-pass"
+            tiles = [renderer.render(p, size=(240, 240), pipeline=pipeline)[..., :3] for p in (off, on)]
+            tiles.append(renderer.render(on, layer=TECHNIQUE_DOCS[t.name][3], size=(240, 240), pipeline=pipeline)[..., :3])
             write_png(IMAGES / "techniques" / f"{t.name}.png", np.concatenate(tiles, axis=1))
     with Renderer(load_scene(), size=(320, 320)) as renderer:
         for layer, name in (("texture-space-irradiance", "ts-irradiance"), ("texture-space-blurred", "ts-blurred"),

@@ -39,7 +39,7 @@ def make(names, force: bool) -> None:
         start = time.perf_counter()
         result = render_reference(canonical.scene, canonical.size, canonical.spp, environment=canonical.environment,
                                   name=name)
-        result.meta.update({"preset": None, "view": None, "canonical": True})
+        result.meta.update({"preset": None, "view": None, "canonical": True, "why": canonical.why or None})
         write_reference(path, Reference(result.image, result.meta, result.first_half))
         print(f"{name}: {canonical.size[0]}x{canonical.size[1]}, {canonical.spp} spp, {result.meta['seconds']:.1f} s "
               f"path tracing ({time.perf_counter() - start:.1f} s in all), noise ~{result.meta['noise_rel_l1'] * 100:.1f} % "
@@ -61,12 +61,18 @@ def report(names, frames: int, timing_size) -> None:
             continue
         ref = cmp.read_reference(path, name)
         canonical = scenes.build(name)
-        result = cmp.compare(canonical.scene, ref, frames=frames, timing_size=timing_size, name=name)
+        result = cmp.compare(canonical.scene, ref, frames=frames, timing_size=timing_size, name=name,
+                             edge=name == scenes.EDGE, shadow_size=canonical.shadow_size)
         write_png(DOCS_IMAGES / f"{name}.png", cmp.montage(result, zoom=2))
         data = result.to_json()
         all_results[name] = data
         by_lighting.setdefault(canonical.lighting, {})[canonical.shape] = result.results
         print(f"{name}: closest {data['best']}", flush=True)
+        if name == scenes.EDGE:
+            from dermis.reference.edge_scene import plot_edge
+
+            plot_edge(data["edge"], {r["mode"]: r["edge_error"] for r in data["modes"]}, DOCS_IMAGES / "edge-response.png")
+            continue
     for lighting, series in by_lighting.items():
         cmp.plot_error_vs_cost(series, DOCS_IMAGES / f"error-vs-cost-{lighting}.png",
                                title=f"{lighting} light: FLIP against cost ({all_results and next(iter(all_results.values()))['renderer']})")
@@ -74,6 +80,22 @@ def report(names, frames: int, timing_size) -> None:
     print(f"wrote {RESULTS.relative_to(ROOT)} and the pictures in {DOCS_IMAGES.relative_to(ROOT)}")
     print()
     print(markdown_table(all_results))
+    if scenes.EDGE in all_results:
+        print()
+        print(edge_table(all_results[scenes.EDGE]))
+
+
+def edge_table(data: dict) -> str:
+    """The edge scene: each mode's edge-response error per channel, FLIP and cost."""
+    noise = data["edge"].get("reference_noise")
+    out = ["**edge**: energy-weighted error of the edge response against the path tracer's, within 10 mm of the "
+           "shadow's edge, R / G / B" + ("" if noise is None else
+                                          f" (the reference's own noise: {' / '.join(f'{v * 100:.1f}' for v in noise)} %)"),
+           "", "| mode | edge error R / G / B | FLIP | rel. RMSE* | ms/frame |", "| --- | --- | --- | --- | --- |"]
+    for r in data["modes"]:
+        out.append(f"| {r['mode']} | {' / '.join(f'{v * 100:.1f} %' for v in r['edge_error'])} | {r['flip']:.2f} | "
+                   f"{r['rel_rmse']:.2f} | {r['ms_per_frame']:.0f} |")
+    return "\n".join(out)
 
 
 def markdown_table(all_results: dict) -> str:

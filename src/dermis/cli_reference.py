@@ -1,7 +1,7 @@
 """``dermis reference`` and ``dermis compare``: a path-traced skin, and how close each real-time
 technique comes to it, at what cost. Registered on the main app by cli.py.
 
-SCENE is a canonical scene (``sphere-front`` ... ``lee-perry-smith-back``, see
+SCENE is a canonical scene (``sphere-front`` ... ``lee-perry-smith-back``, and ``edge``, see
 dermis.reference.scenes) or a mesh or scene file as ``dermis render`` takes it.
 """
 
@@ -19,7 +19,7 @@ from .cli_common import err, fail, notice, out, parse_size
 from .errors import DermisError
 
 SceneName = Annotated[str, typer.Argument(metavar="SCENE", 
-    help="a canonical scene (sphere|slab|head|lee-perry-smith - front|side|back, e.g. head-back) or a mesh/scene file")]
+    help="a canonical scene (sphere|slab|head|lee-perry-smith - front|side|back, e.g. head-back; or edge) or a mesh/scene file")]
 
 
 def _load(name: str, preset: str | None = None, view: str | None = None):
@@ -130,8 +130,9 @@ def compare(
         made_for = ref.meta.get("scene")
         if made_for and made_for != scene_name:
             notice(f"{reference_path} was made for '{made_for}', not '{scene_name}'")
-        scene, _ = _load(scene_name, ref.meta.get("preset"), ref.meta.get("view"))
-        result = cmp.compare(scene, ref, chosen, frames=frames, timing_size=timing, name=scene_name)
+        scene, canonical = _load(scene_name, ref.meta.get("preset"), ref.meta.get("view"))
+        result = cmp.compare(scene, ref, chosen, frames=frames, timing_size=timing, name=scene_name,
+                             edge=scene_name == scenes.EDGE, shadow_size=canonical.shadow_size if canonical else 1024)
         written = cmp.write_pictures(result, out_dir) if out_dir is not None else []
     except DermisError as exc:
         raise fail(str(exc)) from None
@@ -146,14 +147,25 @@ def compare(
     title = (f"{scene_name} against {reference_path} ({result.size[0]}x{result.size[1]}, {meta.get('spp', '?')} spp, "
              f"reference noise ~{_fmt(meta.get('noise_rel_l1'), 3)} rel. L1 / FLIP {_fmt(meta.get('noise_flip'), 3)} between its halves)")
     table = Table(title=title, title_justify="left")
-    for column in ("mode", "FLIP", "rel. L1", "rel. RMSE*", "brightness", f"ms/frame @{result.timing_size[0]}x{result.timing_size[1]}"):
+    columns = ["mode", "FLIP", "rel. L1", "rel. RMSE*", "brightness", f"ms/frame @{result.timing_size[0]}x{result.timing_size[1]}"]
+    if result.edge is not None:
+        columns.append("edge error R / G / B")
+    for column in columns:
         table.add_column(column, justify="left" if column == "mode" else "right")
     best = result.best.mode
     for r in result.results:
         style = "bold green" if r.mode == best else None
-        table.add_row(r.mode, _fmt(r.flip), _fmt(r.rel_l1), _fmt(r.rel_rmse), _fmt(r.ratio, 2), _fmt(r.ms_per_frame, 1),
-                      style=style)
+        cells = [r.mode, _fmt(r.flip), _fmt(r.rel_l1), _fmt(r.rel_rmse), _fmt(r.ratio, 2), _fmt(r.ms_per_frame, 1)]
+        if result.edge is not None:
+            cells.append(" / ".join(f"{v * 100:.1f} %" for v in r.edge_error))
+        table.add_row(*cells, style=style)
     out.print(table)
+    if result.edge is not None:
+        noise = result.edge.get("reference_noise")
+        out.print("edge error: the energy-weighted difference of each mode's edge response (the picture across the "
+                  "blade's shadow edge, averaged along it, over its lit plateau) from the path tracer's, within "
+                  f"10 mm either side{'' if noise is None else '; the reference its own noise: ' + ' / '.join(f'{v * 100:.1f} %' for v in noise)}.",
+                  soft_wrap=True)
     by_rmse = result.best_by("rel_rmse").mode
     out.print(f"closest by FLIP: {best}; by the noise-free RMS error: {by_rmse}. "
                   "FLIP: HDR-FLIP over covered pixels; rel. L1 = sum|a-b|/sum|b| in linear light; "

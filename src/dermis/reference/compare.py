@@ -261,9 +261,11 @@ class ModeResult:
     ms_per_frame: float
     image: np.ndarray = field(repr=False, default=None)
     flip_map: np.ndarray = field(repr=False, default=None)
+    edge_error: list | None = None  # the edge scene only: energy-weighted error of its edge response, R G B
+    edge_response: np.ndarray = field(repr=False, default=None)
 
     def row(self) -> dict:
-        return {k: v for k, v in asdict(self).items() if k not in ("image", "flip_map")}
+        return {k: v for k, v in asdict(self).items() if k not in ("image", "flip_map", "edge_response")}
 
 
 @dataclass
@@ -275,6 +277,7 @@ class Comparison:
     timing_size: tuple[int, int]
     results: list[ModeResult]
     reference: np.ndarray = field(repr=False, default=None)
+    edge: dict | None = None  # the edge scene only: x_mm, the reference's response, its noise, the profile's
 
     def best_by(self, metric: str = "flip") -> ModeResult:
         """The mode closest to the reference by ``metric`` (flip, rel_l1 or rel_rmse)."""
@@ -300,6 +303,9 @@ class Comparison:
             "modes": [_finite(r.row()) for r in self.results],
             "best": self.best.mode,
             "best_by": {metric: self.best_by(metric).mode for metric in ("flip", "rel_l1", "rel_rmse")},
+            **({"edge": {**{k: np.asarray(v).tolist() for k, v in self.edge.items()},
+                         "modes": {r.mode: np.asarray(r.edge_response).tolist() for r in self.results}}}
+               if self.edge is not None else {}),
         }
 
 
@@ -323,11 +329,15 @@ def _time_frames(renderer, params, pipeline, frames: int) -> float:
     return statistics.median(times)
 
 
-def compare(scene, reference, modes=None, *, frames: int = 5, timing_size=None, name: str | None = None) -> Comparison:
+def compare(scene, reference, modes=None, *, frames: int = 5, timing_size=None, name: str | None = None,
+            edge: bool = False, shadow_size: int = 1024) -> Comparison:
     """Render every mode of ``modes`` (default: all) against ``reference`` and measure each.
 
     ``reference`` is a :class:`Reference` (or an (H, W, 4) linear RGBA array: then no noise-free
     RMS error). Renders are at the reference's size; timings at ``timing_size`` (default the same).
+    ``edge``: the scene is the edge scene (reference.edge_scene); each mode's edge response is
+    measured against the reference's too. ``shadow_size``: the real-time shadow maps' (the canonical
+    scene's ``shadow_size``).
     """
     from ..render.context import renderer_name
     from ..render.renderer import Renderer
@@ -344,10 +354,21 @@ def compare(scene, reference, modes=None, *, frames: int = 5, timing_size=None, 
     mask = coverage(target)
     halves = reference.halves
     timing_size = tuple(int(v) for v in (timing_size or (w, h)))
-    results = []
-    with Renderer(rt, size=(w, h), environment=env) as renderer:
+    results, edge_data = [], None
+    with Renderer(rt, size=(w, h), environment=env, shadow_size=shadow_size) as renderer:
         gl_name = renderer_name(renderer.ctx)
-        timer = Renderer(rt, size=timing_size, ctx=renderer.ctx, environment=env) if timing_size != (w, h) else renderer
+        if edge:
+            from . import edge_scene
+
+            camera = renderer.camera()
+            x_mm, reference_response = edge_scene.edge_response(target, camera, (w, h))
+            edge_data = {"x_mm": x_mm, "reference": reference_response,
+                         "profile": edge_scene.theoretical_response(x_mm, medium)}
+            if halves is not None:  # each half against the other: twice the average's noise, about
+                first, second = (edge_scene.edge_response(half, camera, (w, h))[1] for half in halves)
+                edge_data["reference_noise"] = edge_scene.edge_error(first, second) / 2.0
+        timer = (Renderer(rt, size=timing_size, ctx=renderer.ctx, environment=env, shadow_size=shadow_size)
+                 if timing_size != (w, h) else renderer)
         try:
             for mode in _mode_list(modes):
                 params = mode.params(rt.params)
@@ -360,11 +381,15 @@ def compare(scene, reference, modes=None, *, frames: int = 5, timing_size=None, 
                     rel_l1=relative_l1(image, target, mask),
                     rel_rmse=relative_rmse(image, halves, mask) if halves is not None else float("nan"),
                     ratio=brightness_ratio(image, target, mask), ms_per_frame=ms, image=image, flip_map=error))
+                if edge_data is not None:
+                    response = edge_scene.edge_response(image, camera, (w, h))[1]
+                    results[-1].edge_response = response
+                    results[-1].edge_error = [float(v) for v in edge_scene.edge_error(response, edge_data["reference"])]
         finally:
             if timer is not renderer:
                 timer.release()
     return Comparison(name or meta.get("scene", getattr(scene, "source", "scene")), meta, gl_name, (w, h),
-                      timing_size, results, target)
+                      timing_size, results, target, edge_data)
 
 
 # --- pictures --------------------------------------------------------------------------------------

@@ -264,6 +264,12 @@ def _mesh_object(mi, name, positions, faces, props, normals=None, uvs=None):
     return mesh
 
 
+def _black_props(mi):
+    p = mi.Properties()
+    p["bsdf"] = mi.load_dict({"type": "diffuse", "reflectance": _rgb((0.0, 0.0, 0.0))})
+    return p
+
+
 def _rgb(value) -> dict:
     return {"type": "rgb", "value": [float(v) for v in value]}
 
@@ -324,6 +330,9 @@ def build_mitsuba_scene(scene, size, *, medium: SkinMedium = SKIN1, environment:
     if len(closed.cap_faces):
         objects["cap"] = _mesh_object(mi, "cap", closed.cap_positions, closed.cap_faces,
                                       props(_skin_bsdf(mi, medium.eta, roughness, _rgb(mean_filter))))
+    for k, (positions, indices) in enumerate(getattr(scene, "occluders", ())):  # opaque, black: shadow only
+        objects[f"occluder{k}"] = _mesh_object(mi, f"occluder{k}", np.asarray(positions, np.float64),
+                                               np.asarray(indices, np.int64), _black_props(mi))
     emitters = {}
     for i, light in enumerate(lights):
         if light.is_point:

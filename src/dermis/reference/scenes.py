@@ -1,6 +1,7 @@
 """The canonical scenes the real-time techniques are measured on, built in code (no data files).
 
-Four shapes, each under three lights, named ``SHAPE-LIGHT`` (for example ``sphere-back``):
+Four shapes, each under three lights, named ``SHAPE-LIGHT`` (for example ``sphere-back``), and the
+``edge`` scene (reference.edge_scene: a plate half in a blade's shadow, where a profile is measured):
 
 * ``sphere``: a ball of skin 6 cm across: how light bleeds past the terminator on a curved surface.
 * ``slab``: a flat plate of skin 6 x 6 cm facing the camera, 1 mm thick at its left edge and 5 mm
@@ -42,6 +43,12 @@ LPS_SCENE_FILE = REPO_ROOT / "examples" / "lee-perry-smith.toml"
 SPHERE_RADIUS_M = 0.03
 SLAB_SIZE_M = 0.06
 SLAB_THICKNESS_M = (0.001, 0.005)  # at the left (-x) and right (+x) edges
+# The heads at 192 x 192 (96 x 96 until the diffusion passes), the same samples per pixel: a pixel at
+# the head's centre is 1.9 mm of the default head where it was 3.9, 2.7 mm of the scan where it was 5.4
+# (their busts fill the frame); the edge scene is where a millimetre is several pixels
+HEAD_SIZE = (192, 192)
+HEAD_WHY = ("192x192 (was 96x96, the same samples per pixel): a pixel 1.9 mm of the default head (3.9 before), "
+            "2.7 mm of the scan (5.4), so the diffusion passes' few millimetres begin to show")
 
 
 def _unit(v) -> tuple[float, float, float]:
@@ -68,10 +75,15 @@ class CanonicalScene:
     environment: str = "none"  # the light besides the lamps: "none" (black) or "studio"
     size: tuple[int, int] = (64, 64)  # of the stored reference
     spp: int = 4096  # samples per pixel of the stored reference
+    shadow_size: int = 1024  # the real-time side's shadow maps
+    why: str = ""  # why the stored reference is made as it is (written into its header)
+
+
+EDGE = "edge"  # the profile-measuring plate (reference.edge_scene): its own shape and light
 
 
 def all_names() -> list[str]:
-    return [f"{shape}-{light}" for shape in SHAPES for light in LIGHTINGS]
+    return [f"{shape}-{light}" for shape in SHAPES for light in LIGHTINGS] + [EDGE]
 
 
 def lps_available() -> bool:
@@ -90,6 +102,8 @@ def available_names() -> list[str]:
 
 
 def split_name(name: str) -> tuple[str, str]:
+    if name == EDGE:
+        return EDGE, EDGE
     for shape in SHAPES:
         for light in LIGHTINGS:
             if name == f"{shape}-{light}":
@@ -132,14 +146,15 @@ def sphere_mesh(radius: float = SPHERE_RADIUS_M, columns: int = 96, rows: int = 
     return _mesh(p, normals, uvs, tris[area > 1e-14], "skin sphere")
 
 
-def slab_mesh(size: float = SLAB_SIZE_M, thickness=SLAB_THICKNESS_M) -> Mesh:
-    """A square plate facing +Z, its front at z = 0; its thickness runs linearly from left to right.
+def slab_mesh(size: float = SLAB_SIZE_M, thickness=SLAB_THICKNESS_M, height: float | None = None) -> Mesh:
+    """A plate facing +Z, ``size`` wide and ``height`` tall (default: square), its front at z = 0; its
+    thickness runs linearly from left to right.
 
     Flat-shaded: every face has its own four vertices and its own rectangle of the texture (front
     and back side by side in the top half, the four edges as strips below), so the texture-space
     pipeline lights each face in texels of its own.
     """
-    h = size / 2.0
+    h, v = size / 2.0, (size if height is None else height) / 2.0
     t0, t1 = thickness
     # corners: front face z = 0, back face z = -thickness(x)
     def corner(x, y, back):
@@ -147,12 +162,12 @@ def slab_mesh(size: float = SLAB_SIZE_M, thickness=SLAB_THICKNESS_M) -> Mesh:
         return (x, y, z)
 
     faces = [  # each as four corners counter-clockwise seen from outside: (x, y, back)
-        [(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0)],  # front
-        [(h, -h, 1), (-h, -h, 1), (-h, h, 1), (h, h, 1)],  # back
-        [(-h, -h, 1), (-h, -h, 0), (-h, h, 0), (-h, h, 1)],  # left
-        [(h, -h, 0), (h, -h, 1), (h, h, 1), (h, h, 0)],  # right
-        [(-h, h, 0), (h, h, 0), (h, h, 1), (-h, h, 1)],  # top
-        [(-h, -h, 1), (h, -h, 1), (h, -h, 0), (-h, -h, 0)],  # bottom
+        [(-h, -v, 0), (h, -v, 0), (h, v, 0), (-h, v, 0)],  # front
+        [(h, -v, 1), (-h, -v, 1), (-h, v, 1), (h, v, 1)],  # back
+        [(-h, -v, 1), (-h, -v, 0), (-h, v, 0), (-h, v, 1)],  # left
+        [(h, -v, 0), (h, -v, 1), (h, v, 1), (h, v, 0)],  # right
+        [(-h, v, 0), (h, v, 0), (h, v, 1), (-h, v, 1)],  # top
+        [(-h, -v, 1), (h, -v, 1), (h, -v, 0), (-h, -v, 0)],  # bottom
     ]
     islands = [  # u0, v0, u1, v1 of each face (v = 0 at the top of the image)
         (0.02, 0.02, 0.48, 0.48), (0.52, 0.02, 0.98, 0.48), (0.02, 0.52, 0.48, 0.60),
@@ -195,15 +210,22 @@ def build(name: str) -> CanonicalScene:
     from ..scene.scene import load_scene
 
     shape, lighting = split_name(name)
+    if shape == EDGE:
+        from . import edge_scene
+
+        return CanonicalScene(name, shape, lighting, replace(edge_scene.edge_scene(), source="edge (canonical edge plate)"),
+                              "none", edge_scene.SIZE, edge_scene.SPP, edge_scene.SHADOW_SIZE,
+                              "a profile measured across a shadow's edge at 4.4 pixels per millimetre")
     if shape == "sphere":
         scene, size, spp = _simple_scene(sphere_mesh(), "canonical skin sphere", thin=False), (64, 64), 8192
     elif shape == "slab":
         scene, size, spp = _simple_scene(slab_mesh(), "canonical skin slab", thin=True), (64, 64), 6144
     elif shape == "head":
-        scene, size, spp = load_scene(), (96, 96), 6144
+        scene, size, spp = load_scene(), HEAD_SIZE, 6144
     else:
         if not lps_available():
             raise DermisError(f"{LPS_SCENE_FILE}: the real head scan (../shared/assets/lee-perry-smith) is not here")
-        scene, size, spp = load_scene(LPS_SCENE_FILE), (96, 96), 4096
+        scene, size, spp = load_scene(LPS_SCENE_FILE), HEAD_SIZE, 4096
     scene = replace(scene, lights=LIGHT_RIGS[lighting], source=f"{name} ({scene.source})")
-    return CanonicalScene(name, shape, lighting, scene, "none", size, spp)
+    why = HEAD_WHY if shape in ("head", "lee-perry-smith") else ""
+    return CanonicalScene(name, shape, lighting, scene, "none", size, spp, why=why)

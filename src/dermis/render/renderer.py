@@ -243,6 +243,14 @@ class Renderer:
         self._bounds = lo, hi = scene.mesh.bounds()  # the uploaded mesh's, once
         self._center = (lo + hi) / 2.0
         self._radius = float(np.linalg.norm(hi - lo)) / 2.0
+        # the shadow maps cover the occluders too (shadow casters that are not drawn)
+        self._occluders = []
+        for positions, indices in getattr(scene, "occluders", ()):
+            vbo = self.ctx.buffer(np.ascontiguousarray(positions, np.float32).tobytes())
+            ibo = self.ctx.buffer(np.ascontiguousarray(indices, np.uint32).tobytes())
+            self._occluders.append((vbo, ibo))
+            lo, hi = np.minimum(lo, np.min(positions, axis=0)), np.maximum(hi, np.max(positions, axis=0))
+        self._shadow_center, self._shadow_radius = (lo + hi) / 2.0, float(np.linalg.norm(hi - lo)) / 2.0
 
     def set_environment(self, environment: EnvironmentCubes) -> None:
         """Swap the environment: its diffuse SH9 and its cube of blurred reflections."""
@@ -521,6 +529,12 @@ class Renderer:
             ctx.viewport = (slot * self.shadow_size, 0, self.shadow_size, self.shadow_size)
             program["u_light_view_proj"].write(np.asarray(light_view_proj, np.float32).T.tobytes())
             self._mesh_vao(program).render()
+            for vbo, ibo in self._occluders:
+                key = ("occluder", id(program), id(vbo))
+                if key not in self._vaos:
+                    self._vaos[key] = ctx.vertex_array(program, [(vbo, "3f", "in_position")], index_buffer=ibo,
+                                                       index_element_size=4)
+                self._vaos[key].render()
         ctx.polygon_offset = (0.0, 0.0)
 
     def _upload_frame(self, params: Params, layer: str):
@@ -540,7 +554,7 @@ class Renderer:
         if key != self._frame_key:
             cam = self.camera()
             view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
-            lights, projections = frame_lights(self.scene.lights, cam, self._center, self._radius, self.shadow_size,
+            lights, projections = frame_lights(self.scene.lights, cam, self._shadow_center, self._shadow_radius, self.shadow_size,
                                                params.enabled("shadows"))
             self._frame_ubo.write(pack_frame(
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
@@ -822,6 +836,7 @@ class Renderer:
         owned += self._skin_table_textures or []
         owned += [self._sss_kernel_texture] if self._sss_kernel_texture is not None else []
         owned += [self._shadow_fbo, self._shadow_atlas, self._shadow_depth_sampler]
+        owned += [buffer for pair in self._occluders for buffer in pair]
         for obj in owned:
             obj.release()
         self._vaos.clear()
