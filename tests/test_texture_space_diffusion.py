@@ -10,6 +10,7 @@ from scipy.ndimage import gaussian_filter
 from dermis.optics.gaussians import diffusion_stages, medium_gaussians
 from dermis.optics.medium import SKIN1, SKIN2
 from dermis.render.renderer import Renderer, _OWN_UNITS
+from dermis.render.texture_space import merge_fine_stages
 from dermis.scene.scene import load_scene
 from test_texture_space import strip_mesh, strip_scene
 
@@ -45,14 +46,21 @@ def test_gaussian_chain_on_the_gpu_is_the_sum_of_gaussians(ctx):
         ts.dilated_aux.write(aux.astype(np.float16).tobytes())
         ts.find_cells(renderer, ts.dilated_light)
         ts.gaussian_pass(renderer, renderer._program("cells.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"})),
-                         renderer._program("cells.vert", "ts_sum.frag"), stages, _OWN_UNITS)
+                         renderer._program("cells.vert", "ts_sum.frag"),
+                         renderer._program("fullscreen.vert", "ts_downsample.frag"), stages, _OWN_UNITS)
         got = ts.read("blurred")
         ts.release()
     np.testing.assert_allclose(got[..., 3], 1.0, atol=2e-3)  # coverage: the stages' mean weights sum to 1
     impulse = light[..., 0]
-    sigma_texels = np.sqrt(np.cumsum([s ** 2 for s, _ in stages])) / mm
+    # the chain drops the blurs finer than a texel (merge_fine_stages): NumPy's sum takes the same
+    # Gaussians; what that drop moves is the kernel's second moment, by under 1 % per channel
+    merged = merge_fine_stages(stages)
+    exact_moment = sum(np.array(w) * v for (_, w), v in zip(stages, np.cumsum([s ** 2 for s, _ in stages])))
+    merged_moment = sum(np.array(w) * v for (_, w), v in zip(merged, np.cumsum([s ** 2 for s, _ in merged])))
+    assert np.all(np.abs(merged_moment / exact_moment - 1) < 0.01), merged_moment / exact_moment
+    sigma_texels = np.sqrt(np.cumsum([s ** 2 for s, _ in merged])) / mm
     expected = np.zeros((size, size, 3))
-    for (_, w), s in zip(stages, sigma_texels):
+    for (_, w), s in zip(merged, sigma_texels):
         blurred = gaussian_filter(impulse, s, mode="constant", truncate=4.0) if s > 0.35 else impulse
         expected += blurred[..., None] * np.array(w)
     for c in range(3):

@@ -613,7 +613,8 @@ class Renderer:
             stages = diffusion_stages(medium_gaussians(getattr(self.scene, "skin", None) or SKIN1))
             with self._pass("ts-gaussians"):
                 ts.gaussian_pass(self, self._program("cells.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"})),
-                                 self._program("cells.vert", "ts_sum.frag"), stages, _OWN_UNITS)
+                                 self._program("cells.vert", "ts_sum.frag"),
+                                 self._program("fullscreen.vert", "ts_downsample.frag"), stages, _OWN_UNITS)
         else:
             with self._pass("ts-blur"):
                 ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)

@@ -21,6 +21,8 @@ from .context import draw_into
 from .shader_source import set_uniform
 
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
+HALF_RES_SIGMA_MM = 0.6  # the sum of Gaussians goes on at half resolution once its light is this smooth
+FINEST_BLUR_MM = 0.1  # its Gaussians finer than this are taken as the one before (a texel is >= 0.15 mm)
 DILATE_TEXELS = 8  # the sum of Gaussians needs more than the 4 the paper's blur did: its widest reaches 3 x 4 mm
 
 
@@ -29,6 +31,23 @@ def auto_ts_size(head_height_pixels: float) -> int:
     rarely denser than half the map), clamped to [256, 2048]."""
     wanted = max(head_height_pixels, 1.0) * 2.0
     return int(min(max(2 ** math.ceil(math.log2(wanted)), 256), 2048))
+
+
+def merge_fine_stages(stages, finest_mm: float = FINEST_BLUR_MM):
+    """The chain without the blurs finer than ``finest_mm``, under a texel of any head at these sizes:
+    each such Gaussian is taken as the one before it (the first as the unblurred light), its weights
+    added to that one's; the wider blurs keep their sigmas, so the widths they make stay the same
+    within sqrt(sum of the dropped variances)."""
+    merged = []
+    for sigma_mm, weights in stages:
+        if sigma_mm < finest_mm:
+            if merged:
+                merged[-1] = (merged[-1][0], tuple(a + b for a, b in zip(merged[-1][1], weights)))
+            else:
+                merged.append((0.0, tuple(weights)))
+        else:
+            merged.append((sigma_mm, tuple(weights)))
+    return merged
 
 
 class TextureSpace:
@@ -116,43 +135,84 @@ class TextureSpace:
             # lookup (divided by coverage) and the blur's taps (weighted by it) both ignore
             self.cells.draw(blur_program)
 
-    def gaussian_pass(self, renderer, blur_program, sum_program, stages, units) -> None:
+    def _chain_targets(self, size: int) -> list:
+        """Three (framebuffer, texture) targets of ``size``: two for the chain's stages, one for the u pass."""
+        out = []
+        for _ in range(3):
+            t = self.ctx.texture((size, size), 4, dtype="f2")
+            t.repeat_x = t.repeat_y = False
+            out.append((self.ctx.framebuffer(color_attachments=[t]), t))
+        return out
+
+    def gaussian_pass(self, renderer, blur_program, sum_program, down_program, stages, units) -> None:
         """PASS TS-3, sum of Gaussians [d'Eon et al. 2007]: the dilated light blurred by a chain of
         separable Gaussians (``stages``: the extra sigma in mm of each over the last, and its weights
         per channel), each added into ``self.blurred`` with its weights. The chain uses ts_blur.frag
-        with the mask's say switched off (u_radius_min 1): every texel gets the profile's widths."""
+        with the mask's say switched off (u_radius_min 1): every texel gets the profile's widths.
+
+        Once the chain's light is smooth over HALF_RES_SIGMA_MM, it goes on at half the resolution (its
+        light and its stretch map averaged 2x2, the stretch doubled): the widest Gaussians are most of
+        the chain's taps, and a quarter of the texels carry them as well."""
         ctx = self.ctx
+        half_size = max(self.size // 2, 1)
         if self.stages is None:
-            textures = []
-            for _ in range(2):
-                t = ctx.texture((self.size, self.size), 4, dtype="f2")
-                t.repeat_x = t.repeat_y = False
-                textures.append((ctx.framebuffer(color_attachments=[t]), t))
-            self.stages = tuple(textures)
-        size = (0, 0, self.size, self.size)
-        draw_into(self.fbo_blurred, size)
+            extra = self._chain_targets(half_size)
+            self.stages = {"full": self._chain_targets(self.size), "half": self._chain_targets(half_size),
+                           "half_light": extra[0], "half_mask": extra[1]}
+            extra[2][0].release()
+            extra[2][1].release()
+        draw_into(self.fbo_blurred, (0, 0, self.size, self.size))
         self.fbo_blurred.clear(0.0, 0.0, 0.0, 0.0)
-        self.dilated_aux.use(location=units["t_ts_mask"])
-        set_uniform(blur_program, "u_radius_min", 1.0)
-        current = self.dilated_light
-        for i, (sigma_mm, weights) in enumerate(stages):
+        # at half resolution the blur is drawn whole (no cells of that size): the same shader, full-screen
+        whole_blur = renderer._program("fullscreen.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"}))
+        for program in (blur_program, whole_blur):
+            set_uniform(program, "u_radius_min", 1.0)
+        current, mask, resolution, level = self.dilated_light, self.dilated_aux, self.size, "full"
+        smooth_mm2 = 0.0  # the variance the chain's light has been blurred by so far
+        for i, (sigma_mm, weights) in enumerate(merge_fine_stages(stages)):
+            if level == "full" and smooth_mm2 >= HALF_RES_SIGMA_MM ** 2 and half_size < self.size:
+                current, mask = self._downsample(renderer, down_program, current, units)
+                resolution, level = half_size, "half"
             if sigma_mm > 0.0:
-                set_uniform(blur_program, "u_radius_mm", 2.0 * sigma_mm)  # the shader's radius is 2 sigma
-                out_fbo, out_texture = self.stages[i % 2]
-                for source, fbo, direction in ((current, self.fbo_half, (1.0, 0.0)), (self.half, out_fbo, (0.0, 1.0))):
-                    draw_into(fbo, size)
+                targets = self.stages[level]
+                program = blur_program if level == "full" else whole_blur
+                set_uniform(program, "u_radius_mm", 2.0 * sigma_mm)  # the shader's radius is 2 sigma
+                mask.use(location=units["t_ts_mask"])
+                out_fbo, out_texture = targets[i % 2]
+                u_fbo, u_texture = targets[2]
+                for source, fbo, direction in ((current, u_fbo, (1.0, 0.0)), (u_texture, out_fbo, (0.0, 1.0))):
+                    draw_into(fbo, (0, 0, resolution, resolution))
                     fbo.clear(0.0, 0.0, 0.0, 0.0)
                     source.use(location=units["t_ts_light"])
-                    set_uniform(blur_program, "u_direction", direction)
-                    self.cells.draw(blur_program)
+                    set_uniform(program, "u_direction", direction)
+                    if level == "full":
+                        self.cells.draw(program)
+                    else:
+                        renderer._fullscreen(program)
                 current = out_texture
-            draw_into(self.fbo_blurred, size)
+                smooth_mm2 += sigma_mm ** 2
+            draw_into(self.fbo_blurred, (0, 0, self.size, self.size))
             ctx.enable(ctx.BLEND)
             ctx.blend_func = ctx.ONE, ctx.ONE
             current.use(location=units["t_ts_light"])
             set_uniform(sum_program, "u_weights", weights)
+            set_uniform(sum_program, "u_target_size", (float(self.size), float(self.size)))
             self.cells.draw(sum_program)
             ctx.disable(ctx.BLEND)
+
+    def _downsample(self, renderer, down_program, light, units):
+        """The chain's light and the stretch map at half resolution, each 2x2 averaged by one bilinear
+        fetch (ts_downsample.frag; the stretch's millimetres per texel doubled)."""
+        half_size = max(self.size // 2, 1)
+        out = []
+        for source, (fbo, texture), scale in ((light, self.stages["half_light"], (1.0, 1.0, 1.0, 1.0)),
+                                              (self.dilated_aux, self.stages["half_mask"], (1.0, 2.0, 2.0, 1.0))):
+            draw_into(fbo, (0, 0, half_size, half_size))
+            source.use(location=units["t_ts_light"])
+            set_uniform(down_program, "u_scale", scale)
+            renderer._fullscreen(down_program)
+            out.append(texture)
+        return out[0], out[1]
 
     def read(self, which: str) -> np.ndarray:
         """A stage as (size, size, 4) float32, row 0 = v 0 (the top of the texture image)."""
@@ -164,8 +224,10 @@ class TextureSpace:
         for obj in (self.fbo_lit, self.fbo_dilated, self.fbo_half, self.fbo_blurred, self.light, self.aux,
                     self.dilated_light, self.dilated_aux, self.half, self.blurred, self.fbo_dilation, self.dilation):
             obj.release()
-        for fbo, texture in self.stages or ():
-            fbo.release()
-            texture.release()
+        if self.stages is not None:
+            for fbo, texture in (*self.stages["full"], *self.stages["half"], self.stages["half_light"],
+                                 self.stages["half_mask"]):
+                fbo.release()
+                texture.release()
         if self.cells is not None:
             self.cells.release()

@@ -10,6 +10,9 @@ vec4 gaussian_stage_contribution(vec4 stage, vec3 weights) {
     return vec4(stage.rgb * weights, stage.a * (weights.r + weights.g + weights.b) / 3.0);
 }
 
+uniform vec2 u_target_size;      // texels of the sum: a stage at half resolution is read bilinearly
+
 void main() {
-    out_light = gaussian_stage_contribution(texelFetch(t_ts_light, ivec2(gl_FragCoord.xy), 0), u_weights);
+    vec4 stage = textureLod(t_ts_light, gl_FragCoord.xy / u_target_size, 0.0);
+    out_light = gaussian_stage_contribution(stage, u_weights);
 }
