@@ -78,6 +78,8 @@ def render(
 @app.command()
 def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False):
     """List every parameter, technique and layer, from the one parameter table."""
+    from .reference.compare import MODES
+    from .reference.scenes import all_names
     from .scene.maps import MAP_KINDS
 
     data = {
@@ -91,6 +93,8 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         "presets": [{"name": p.name, "rig": p.rig, "doc": p.doc, "values": p.values} for p in PRESETS],
         "shadings": [{"name": s.name, "doc": s.doc, "techniques": s.techniques} for s in SHADINGS],
         "maps": [{"kind": k.name, "color_space": k.color_space, "doc": k.doc} for k in MAP_KINDS.values()],
+        "compare_modes": [{"name": m.name, "pipeline": m.pipeline, "doc": m.doc} for m in MODES],
+        "canonical_scenes": all_names(),
     }
     if as_json:
         out.print(json.dumps(data, indent=2), soft_wrap=True, markup=False)
@@ -104,6 +108,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ("presets", data["presets"], ("name", "doc")),
         ("shadings", data["shadings"], ("name", "doc")),
         ("maps", data["maps"], ("kind", "color_space", "doc")),
+        ("compare modes (dermis compare)", data["compare_modes"], ("name", "pipeline", "doc")),
     ):
         table = Table(title=title, title_justify="left")
         for c in columns:
@@ -111,6 +116,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         for row in rows:
             table.add_row(*(str(row[c]) for c in columns))
         out.print(table)
+    out.print(f"canonical scenes (dermis reference / compare): {', '.join(data['canonical_scenes'])}", soft_wrap=True)
 
 
 app.add_typer(bake_app, name="bake")
