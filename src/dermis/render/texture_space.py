@@ -22,6 +22,8 @@ from .shader_source import set_uniform
 
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
 HALF_RES_SIGMA_MM = 0.6  # the sum of Gaussians goes on at half resolution once its light is this smooth
+# (from 0.57 mm on: the two widest. Going down one Gaussian earlier, 0.2, cost 177 ms a frame at ts 1024
+# instead of 220, but a seam's step grew past 1 % of the light at ts 256)
 FINEST_BLUR_MM = 0.1  # its Gaussians finer than this are taken as the one before (a texel is >= 0.15 mm)
 DILATE_TEXELS = 8  # the sum of Gaussians needs more than the 4 the paper's blur did: its widest reaches 3 x 4 mm
 
@@ -151,7 +153,7 @@ class TextureSpace:
         with the mask's say switched off (u_radius_min 1): every texel gets the profile's widths.
 
         Once the chain's light is smooth over HALF_RES_SIGMA_MM, it goes on at half the resolution (its
-        light and its stretch map averaged 2x2, the stretch doubled): the widest Gaussians are most of
+        light and its stretch map averaged 2x2, the stretch doubled): the wider Gaussians are most of
         the chain's taps, and a quarter of the texels carry them as well."""
         ctx = self.ctx
         half_size = max(self.size // 2, 1)
