@@ -97,9 +97,11 @@ def test_every_technique_switch_changes_the_final_image(head_scene, ctx, techniq
     on.set_technique(technique, True)
     off = scene.params.copy()
     off.set_technique(technique, False)
+    # the sum of Gaussians is how the texture-space pipeline blurs: switched there
+    pipeline = "texture-space" if technique == "sum-of-gaussians" else "single-pass"
     with Renderer(scene, size=SIZE, ctx=ctx) as renderer:
-        a = renderer.render(on, encoding="linear")[..., :3]
-        b = renderer.render(off, encoding="linear")[..., :3]
+        a = renderer.render(on, encoding="linear", pipeline=pipeline)[..., :3]
+        b = renderer.render(off, encoding="linear", pipeline=pipeline)[..., :3]
     changed = np.abs(a - b).max(axis=2) > 1e-3
     assert changed.mean() > 0.002, f"switching {technique} changed {changed.mean():.3%} of the pixels"
 
