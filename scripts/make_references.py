@@ -66,13 +66,13 @@ def report(names, frames: int, timing_size) -> None:
         write_png(DOCS_IMAGES / f"{name}.png", cmp.montage(result, zoom=2))
         data = result.to_json()
         all_results[name] = data
-        by_lighting.setdefault(canonical.lighting, {})[canonical.shape] = result.results
         print(f"{name}: closest {data['best']}", flush=True)
-        if name == scenes.EDGE:
+        if name == scenes.EDGE:  # its own plot: the response across the edge
             from dermis.reference.edge_scene import plot_edge
 
             plot_edge(data["edge"], {r["mode"]: r["edge_error"] for r in data["modes"]}, DOCS_IMAGES / "edge-response.png")
             continue
+        by_lighting.setdefault(canonical.lighting, {})[canonical.shape] = result.results
     for lighting, series in by_lighting.items():
         cmp.plot_error_vs_cost(series, DOCS_IMAGES / f"error-vs-cost-{lighting}.png",
                                title=f"{lighting} light: FLIP against cost ({all_results and next(iter(all_results.values()))['renderer']})")
