@@ -68,3 +68,11 @@ def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray]
     target.release()
     program.release()
     return out
+
+
+def table_texture(ctx, table: np.ndarray):
+    """An (H, W, C) float table as a float texture, clamped at its edges (the shaders' lookup tables)."""
+    h, w, channels = table.shape
+    texture = ctx.texture((w, h), channels, np.ascontiguousarray(table, np.float32).tobytes(), dtype="f4")
+    texture.repeat_x = texture.repeat_y = False
+    return texture

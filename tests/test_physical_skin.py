@@ -14,7 +14,7 @@ from dermis.optics.pre_integrated import MAX_CURVATURE_PER_MM, medium_table, rin
 from dermis.optics.transmittance import skin_shape_length_mm, transmittance
 from dermis.render.renderer import Renderer
 from dermis.scene.scene import load_scene
-from gpu_terms import eval_glsl
+from gpu_terms import eval_glsl, table_texture
 
 RNG = np.random.default_rng(5)
 SIZE = (128, 128)
@@ -53,8 +53,7 @@ def test_transmittance_is_the_profile_beyond_the_thickness(medium):
 def test_diffuse_pre_integrated_lookup(ctx):
     table = medium_table(SKIN1)
     h, w, _ = table.shape
-    texture = ctx.texture((w, h), 3, np.ascontiguousarray(table).tobytes(), dtype="f4")
-    texture.repeat_x = texture.repeat_y = False
+    texture = table_texture(ctx, table)
     i, j = RNG.integers(0, w, 400), RNG.integers(0, h, 400)
     n_dot_l = (i + 0.5) / w * 2 - 1
     curvature = j / (h - 1) * MAX_CURVATURE_PER_MM
@@ -174,8 +173,7 @@ def test_pre_integrated_per_channel_normals(ctx):
     """Red reads the table at the blurred normal's N.L, blue at the detail normal's, green between."""
     table = medium_table(SKIN1)
     h, w, _ = table.shape
-    texture = ctx.texture((w, h), 3, np.ascontiguousarray(table).tobytes(), dtype="f4")
-    texture.repeat_x = texture.repeat_y = False
+    texture = table_texture(ctx, table)
     n = 300
     nb = RNG.normal(size=(n, 3))
     nb /= np.linalg.norm(nb, axis=1, keepdims=True)

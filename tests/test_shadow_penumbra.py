@@ -16,7 +16,7 @@ from dermis.optics.transmittance import skin_shape_length_mm
 from dermis.render.renderer import Renderer
 from dermis.scene.lights import Light
 from dermis.scene.scene import load_scene
-from gpu_terms import eval_glsl
+from gpu_terms import eval_glsl, table_texture
 
 RNG = np.random.default_rng(11)
 D_MM = skin_shape_length_mm(SKIN1)
@@ -75,8 +75,7 @@ def test_penumbra_table_ends_exact_red_reaching_furthest():
 def test_shadow_penumbra_lookup(ctx):
     table = medium_table(SKIN1)
     h, w, _ = table.shape
-    texture = ctx.texture((w, h), 4, np.ascontiguousarray(table).tobytes(), dtype="f4")
-    texture.repeat_x = texture.repeat_y = False
+    texture = table_texture(ctx, table)
     i, j = RNG.integers(0, w, 300), RNG.integers(0, h, 300)
     lo, hi = PENUMBRA_MM_RANGE
     lit, radius = i / (w - 1), lo * (hi / lo) ** (j / (h - 1))

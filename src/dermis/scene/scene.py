@@ -62,7 +62,7 @@ class Scene:
     skin: SkinMedium = SKIN1  # the scattering coefficients (a scene file's [skin]; dermis.optics.medium)
     # opaque black shadow casters that are not skin and are not drawn (the edge scene's blade), as
     # (N, 3) float32 positions and (M, 3) triangle indices each; the path tracer sees them too
-    occluders: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
+    occluders: tuple = ()  # of (positions, indices) pairs
 
 
 @dataclass(frozen=True)
