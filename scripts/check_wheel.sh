@@ -19,11 +19,13 @@ cd "$work" && mkdir run && cd run   # outside the checkout: only the installed p
 "$work/venv/bin/dermis" render --size 96x64 --pipeline texture-space --ts-size 128 --out ts.png
 "$work/venv/bin/dermis" bake environment --out-dir env
 "$work/venv/bin/dermis" render --size 96x64 --environment env --out env.png
+"$work/venv/bin/dermis" render --size 96x64 --shading physical --disable pre-integrated --enable separable-sss --out sss.png
+"$work/venv/bin/dermis" render --size 96x64 --shading physical --pipeline texture-space --ts-size 128 --enable sum-of-gaussians --out sog.png
 "$work/venv/bin/python" - <<'PY'
 import numpy as np
 from PIL import Image
-for name in ("single.png", "ts.png", "env.png"):
+for name in ("single.png", "ts.png", "env.png", "sss.png", "sog.png"):
     a = np.asarray(Image.open(name), np.float64)
     assert a.std() > 5, f"{name} is blank"
-print("wheel check: installed package renders both pipelines and bakes an environment")
+print("wheel check: installed package renders both pipelines, both diffusion passes and bakes an environment")
 PY
