@@ -1,4 +1,4 @@
-"""Path-trace the canonical scenes into tests/references/, and (--report) measure every real-time
+"""Path-trace the canonical scenes into src/dermis/reference/stored/ (shipped with the package), and (--report) measure every real-time
 mode against them for docs/accuracy.md.
 
     python scripts/make_references.py                  # every missing reference (about 20 min on 2 cores)

@@ -38,6 +38,16 @@ def test_the_wheel_holds_every_shader_file(wheel):
     assert on_disk - packed == set(), f"missing from the wheel: {sorted(on_disk - packed)}"
 
 
+def test_the_wheel_holds_the_stored_references_and_profiles(wheel):
+    """dermis compare SCENE reads its stored reference from the package; the optics their stored walks."""
+    data = ROOT / "src" / "dermis"
+    with zipfile.ZipFile(wheel) as zf:
+        packed = set(zf.namelist())
+    for folder in ("reference/stored", "optics/data"):
+        on_disk = {f"dermis/{folder}/{p.name}" for p in (data / folder).iterdir() if p.is_file()}
+        assert on_disk and on_disk - packed == set(), f"missing from the wheel: {sorted(on_disk - packed)}"
+
+
 def test_every_shader_the_renderer_names_exists():
     """Each shader file named in the render code is in the folder (a typo or a file left uncommitted)."""
     import re

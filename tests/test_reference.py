@@ -1,6 +1,6 @@
 """Path-traced references and the comparison against them.
 
-The stored references (tests/references/*.exr, made by scripts/make_references.py) let these
+The stored references (src/dermis/reference/stored/*.exr, made by scripts/make_references.py) let these
 tests measure the real-time modes without path tracing; one smoke test path-traces a tiny image
 so the Mitsuba pipeline itself stays tested.
 """

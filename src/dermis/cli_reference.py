@@ -103,7 +103,7 @@ def _fmt(value: float, digits: int = 3) -> str:
 
 def compare(
     scene_name: SceneName,
-    reference_path: Annotated[Optional[Path], typer.Option("--reference", help="the reference EXR; default: the stored one of a canonical scene (tests/references/SCENE.exr)")] = None,
+    reference_path: Annotated[Optional[Path], typer.Option("--reference", help="the reference EXR; default: the stored one of a canonical scene (shipped with dermis: dermis/reference/stored/SCENE.exr)")] = None,
     modes: Annotated[Optional[list[str]], typer.Option("--modes", help="modes to run, comma-separated or repeated; default: all")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False,
     out_dir: Annotated[Optional[Path], typer.Option("--out-dir", help="write each mode's render and FLIP map and the error-vs-cost plot here")] = None,

@@ -33,7 +33,7 @@ from ..params import SHADINGS, TECHNIQUES, Params
 from .skin_media import MEDIA, SKIN1, realtime_albedo_map
 
 REFERENCE_KEY = "dermis_reference"  # the EXR header attribute holding the reference's description
-REFERENCE_DIR = Path(__file__).resolve().parents[3] / "tests" / "references"
+REFERENCE_DIR = Path(__file__).resolve().parent / "stored"  # package data: dermis compare works from a wheel
 
 
 # --- the modes ---------------------------------------------------------------------------------
