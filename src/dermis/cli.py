@@ -12,6 +12,7 @@ import typer
 
 from .cli_bake import bake_app
 from .cli_bench import bench
+from .cli_batch import batch
 from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, OneLineUsageErrors, PresetOpt,
                          SamplesOpt, SceneArg, SetOpt, ShadingOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err,
                          guarded, notice, out, parse_size, scene_from_flags)
@@ -123,6 +124,7 @@ app.add_typer(bake_app, name="bake")
 app.command()(reference)
 app.command()(compare)
 app.command()(bench)
+app.command()(batch)
 app.command()(profile)
 app.command()(view)
 

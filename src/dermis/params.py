@@ -184,6 +184,9 @@ LAYERS: tuple[Layer, ...] = (
     Layer("shadow", "the shadow-map visibility of the key light as the diffuse sees it, per channel (data; "
                     "with shadow-penumbra, red reaches furthest into the shadow)", data=True),
     Layer("normals", "the shading normal in world space, encoded n*0.5+0.5 (data)", data=True),
+    Layer("distance", "the distance from the eye to the surface, metres; 0 where nothing is (data)", data=True),
+    Layer("uv", "the texture coordinate, u and v in red and green (data; at a silhouette a pixel whose centre "
+                "falls just off its triangle extrapolates a little past the mesh's range)", data=True),
     Layer("texture-space-irradiance", "§6: the diffuse light in UV space before the blur (skin turned away from the eye unlit)",
           texture_space=True),
     Layer("texture-space-blurred", "§6: the same after the spatially varying blur", texture_space=True),

@@ -321,7 +321,7 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     out_aux = vec4(max(scatter, glow_mask), length(s.world_pos_dx) * mm, length(s.world_pos_dy) * mm, 1.0);
 #else
     vec3 shown = select_layer(layer_index(), color, diffuse, specular, perspiration, sss, translucency, rim,
-                              occlusion, key_visibility, N);
+                              occlusion, key_visibility, N, length(v_world_pos - u_camera_pos.xyz) / u_scene.x, uv);
     out_aux = vec4(glow_mask, 0.0, 0.0, 1.0);
 #ifdef SEPARABLE_SSS
     // the passes blur the diffuse light and the light through thin skin (it scatters too) and add the

@@ -1,0 +1,167 @@
+"""Rendering one batch item in a worker: one Renderer per scene kept across items, the item's settings
+applied to a copy of the scene's parameters, its outputs written atomically, a manifest row returned."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DermisError
+from .job import Item, Job, light_vector
+
+
+def file_hash(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()[:16]
+
+
+class ItemRenderer:
+    """What a worker keeps: a GL context, the scenes loaded and a Renderer for each (loaded on first use)."""
+
+    def __init__(self, job: Job, out_dir: Path, worker: str):
+        self.job, self.out_dir, self.worker = job, Path(out_dir), worker
+        self._scenes: dict = {}
+        self._environments: dict = {}
+
+    def _renderer(self, source: str):
+        if source not in self._scenes:
+            from ..render.renderer import Renderer
+            from ..scene.scene import load_scene
+
+            scene = load_scene(None if source == "default" else source)
+            self._scenes[source] = (scene, scene.params.copy(), scene.lights, scene.camera,
+                                    Renderer(scene, size=self.job.size))
+        return self._scenes[source]
+
+    def _environment(self, path: str):
+        if path not in self._environments:
+            from ..bake.environment import load_environment
+
+            self._environments[path] = load_environment(Path(path))
+        return self._environments[path]
+
+    def render(self, item: Item) -> dict:
+        """Render ``item`` and write its outputs; a row for the manifest (status failed, with the one-line
+        error, where the item cannot be rendered: the batch goes on)."""
+        row = {"id": item.id, "index": item.index, "scene": item.scene, "settings": dict(item.settings),
+               "worker": self.worker, "status": "ok", "error": None, "outputs": {}, "hashes": {}, "ms": None}
+        start = time.perf_counter()
+        try:
+            self._render(item, row)
+        except DermisError as exc:
+            row.update(status="failed", error=str(exc))
+        row["ms"] = round((time.perf_counter() - start) * 1000.0, 2)
+        return row
+
+    def _render(self, item: Item, row: dict) -> None:
+        from ..output import write_image
+        from ..scene.camera import CameraSpec
+        from ..scene.lights import Light
+
+        scene, base_params, base_lights, base_camera, renderer = self._renderer(item.scene)
+        settings = dict(item.settings)
+        params = base_params.copy()
+        lights = base_lights
+        if "preset" in settings:
+            from ..params import preset as preset_spec
+            from ..scene.lights import LIGHT_RIGS
+
+            params.apply_preset(settings["preset"])
+            lights = LIGHT_RIGS[preset_spec(settings["preset"]).rig]
+        if "shading" in settings:
+            params.apply_shading(settings["shading"])
+        for name, value in settings.items():
+            if name.startswith("set."):
+                params[name[4:]] = value
+            elif name.startswith("technique."):
+                params.set_technique(name[10:], value)
+        if any(k.startswith("light.") for k in settings):  # the key light (the first), in camera space
+            key = lights[0]
+            azimuth, elevation = settings.get("light.azimuth", 0.0), settings.get("light.elevation", 0.0)
+            key = Light("directional", light_vector(azimuth, elevation), key.color,
+                        settings.get("light.intensity", key.intensity), key.shadows, "camera")
+            lights = (key, *lights[1:])
+        renderer.scene.lights = lights
+        renderer.scene.camera = (replace(base_camera, view=settings["view"]) if "view" in settings
+                                 else base_camera)
+        if "environment" in settings:
+            renderer.set_environment(self._environment(settings["environment"]))
+        size = tuple(int(v) for v in settings.get("size", "x".join(map(str, self.job.size))).split("x"))
+        pipeline = settings.get("pipeline", "single-pass")
+        suffix = ".png" if self.job.format == "png" else ".exr"
+        encoding = "srgb" if self.job.format == "png" else "linear"
+        folder = self.out_dir / "items"
+        folder.mkdir(parents=True, exist_ok=True)
+        frame = renderer.render(params, encoding=encoding, size=size, pipeline=pipeline)
+        outputs = {"final": folder / f"{item.id}{suffix}"}
+        write_image(outputs["final"], frame)
+        for layer in self.job.layers:
+            outputs[layer] = folder / f"{item.id}.{layer}{suffix}"
+            write_image(outputs[layer], renderer.render(params, layer=layer, encoding=encoding, size=size,
+                                                        pipeline=pipeline))
+        if self.job.data:
+            outputs["data"] = folder / f"{item.id}.data.exr"
+            write_data_exr(outputs["data"], self._data_channels(renderer, params, size, frame), self.job.data)
+        row["outputs"] = {k: str(v.relative_to(self.out_dir)) for k, v in outputs.items()}
+        row["hashes"] = {k: file_hash(v) for k, v in outputs.items()}
+
+    def _data_channels(self, renderer, params, size, frame) -> dict:
+        """depth (metres along the view axis), camera-space normal, uv, the skin mask (coverage)."""
+        camera = renderer.camera()
+        out = {}
+        mask = frame[..., 3].astype(np.float32)
+        if frame.dtype == np.uint8:
+            mask = mask / 255.0
+        out["mask"] = mask
+        view = camera.view_matrix()[:3, :3]  # world -> camera rotation
+        if "depth" in self.job.data:
+            distance = renderer.render(params, layer="distance", encoding="linear", size=size)[..., 0]
+            w, h = size
+            ty = np.tan(np.radians(camera.fov_y) / 2.0)
+            x = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * ty * w / h
+            y = (1.0 - (np.arange(h) + 0.5) / h * 2.0) * ty
+            cos_ray = 1.0 / np.sqrt(1.0 + x[None, :] ** 2 + y[:, None] ** 2)
+            out["depth"] = np.where(mask > 0, distance * cos_ray, 0.0).astype(np.float32)
+        if "normal" in self.job.data:
+            encoded = renderer.render(params, layer="normals", encoding="linear", size=size)[..., :3]
+            world = encoded * 2.0 - 1.0
+            out["normal"] = np.where(mask[..., None] > 0, world @ view.T, 0.0).astype(np.float32)
+        if "uv" in self.job.data:
+            out["uv"] = renderer.render(params, layer="uv", encoding="linear", size=size)[..., :2].astype(np.float32)
+        return out
+
+    def close(self) -> None:
+        for *_, renderer in self._scenes.values():
+            renderer.release()
+        self._scenes.clear()
+
+
+def write_data_exr(path, channels: dict, wanted) -> None:
+    """One multi-layer float EXR: depth.Z, normal.X/Y/Z, uv.U/V, mask.Y (what ``wanted`` names)."""
+    import OpenEXR
+
+    from ..images import atomic_path
+
+    layers = {}
+    names = {"depth": ("Z",), "normal": ("X", "Y", "Z"), "uv": ("U", "V"), "mask": ("Y",)}
+    for kind in wanted:
+        data = np.asarray(channels[kind], np.float32)
+        data = data[..., None] if data.ndim == 2 else data
+        for c, letter in enumerate(names[kind]):
+            layers[f"{kind}.{letter}"] = np.ascontiguousarray(data[..., c])
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with atomic_path(path) as tmp:
+        OpenEXR.File(header, layers).write(str(tmp))
+
+
+def rasteriser_threads(workers: int) -> int:
+    """llvmpipe threads per worker so the workers together use the cores, not more."""
+    return max(1, (os.cpu_count() or 1) // max(1, workers))

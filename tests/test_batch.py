@@ -1,0 +1,153 @@
+"""dermis batch: jobs expanded into the same items every time, rendered on a pool of worker processes
+(and on a local Ray) into the same images, resumable, a bad item recorded and skipped, a dead worker's
+item retried, the data channels a learning pipeline reads."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dermis.batch import manifest_rows, parse_job, read_job, run
+from dermis.batch.run import FAULT_ENV
+from dermis.errors import DermisError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def small_job(tmp_path, **extra):
+    data = {"scenes": ["default"], "size": "48x48", "format": "png",
+            "sweep": {"mode": "product", "axes": {"shading": ["paper", "physical"], "light.azimuth": [0.0, 90.0]}}}
+    data.update(extra)
+    return parse_job(data, tmp_path / "job.toml")
+
+
+# --- the job and its items (no GL) --------------------------------------------------------------------------
+
+def test_sweeps_expand_deterministically(tmp_path):
+    assert len(small_job(tmp_path).items()) == 4
+    zipped = small_job(tmp_path, sweep={"mode": "zip", "axes": {"shading": ["paper", "physical"],
+                                                                "light.azimuth": [0, 90]}})
+    assert [i.settings for i in zipped.items()] == [(("shading", "paper"), ("light.azimuth", 0.0)),
+                                                    (("shading", "physical"), ("light.azimuth", 90.0))]
+    random_sweep = {"mode": "random", "count": 5, "axes": {"set.sss_intensity": {"min": 0.0, "max": 1.0},
+                                                          "view": ["front", "left"]}}
+    a, b = (small_job(tmp_path, seed=3, sweep=random_sweep).items() for _ in range(2))
+    assert [i.id for i in a] == [i.id for i in b] and len({i.id for i in a}) == 5
+    other = small_job(tmp_path, seed=4, sweep=random_sweep).items()
+    assert [i.id for i in other] != [i.id for i in a]
+    for item in a:
+        assert 0.0 <= item.setting("set.sss_intensity") <= 1.0
+    jobs = {p.name: read_job(p) for p in (ROOT / "examples").glob("*.toml") if p.name != "lee-perry-smith.toml"}
+    assert len(jobs["relighting.toml"].items()) == 144 and len(jobs["parameter-study.toml"].items()) == 16
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"sweep": {"axes": {"light.spin": [1]}}}, "unknown axis"),
+    ({"sweep": {"axes": {"set.sss_intensity": [99.0]}}}, "sss_intensity"),
+    ({"sweep": {"mode": "zip", "axes": {"view": ["front"], "shading": ["paper", "physical"]}}}, "same length"),
+    ({"sweep": {"mode": "random", "axes": {"view": ["front"]}}}, "count"),
+    ({"scenes": ["missing.toml"]}, "file not found"),
+    ({"sizes": "1x1"}, "unknown key"),
+    ({"sweep": {"axes": {"technique.rim": ["yes"]}}}, "true or false"),
+])
+def test_bad_jobs_are_one_line_errors(tmp_path, data, message):
+    with pytest.raises(DermisError, match=message) as info:
+        parse_job(data, tmp_path / "job.toml")
+    assert "\n" not in str(info.value)
+
+
+# --- running (worker processes) -------------------------------------------------------------------------------
+
+def _hashes(out_dir):
+    return {r["id"]: r["hashes"] for r in manifest_rows(out_dir)}
+
+
+def test_pool_renders_resumes_and_gives_the_same_images(tmp_path):
+    job = small_job(tmp_path)
+    first = run(job, tmp_path / "a", workers=2)
+    assert len(first.rows) == 4 and not first.failed and first.skipped == 0
+    rows = manifest_rows(tmp_path / "a")
+    assert {r["worker"] for r in rows} and all(Path(tmp_path / "a" / r["outputs"]["final"]).is_file() for r in rows)
+    # the same job in one worker: the same images, byte for byte
+    assert _hashes(tmp_path / "a") == {r["id"]: r["hashes"] for r in run(job, tmp_path / "b", workers=1).rows}
+    # a rerun does nothing; an output removed is rendered again, alone
+    again = run(job, tmp_path / "a", workers=1)
+    assert again.rows == [] and again.skipped == 4
+    victim = rows[1]
+    (tmp_path / "a" / victim["outputs"]["final"]).unlink()
+    redo = run(job, tmp_path / "a", workers=1)
+    assert [r["id"] for r in redo.rows] == [victim["id"]] and redo.skipped == 3
+    assert _hashes(tmp_path / "a")[victim["id"]] == victim["hashes"]
+    if importlib.util.find_spec("pyarrow"):
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(tmp_path / "a" / "manifest.parquet")
+        assert table.num_rows == 4 and "setting.light.azimuth" in table.column_names
+
+
+def test_a_bad_item_is_recorded_and_the_batch_goes_on(tmp_path):
+    broken = tmp_path / "broken.toml"
+    broken.write_text('[maps]\ncolor = "nowhere.png"\n')
+    job = small_job(tmp_path, scenes=["default", str(broken)],
+                    sweep={"axes": {"shading": ["paper", "physical"]}})
+    result = run(job, tmp_path / "out", workers=1)
+    by_scene = {}
+    for row in result.rows:
+        by_scene.setdefault(Path(row["scene"]).name, []).append(row)
+    assert all(r["status"] == "ok" for r in by_scene["default"])
+    assert [r["status"] for r in by_scene["broken.toml"]] == ["failed", "failed"]
+    assert all("nowhere.png" in r["error"] and "\n" not in r["error"] for r in by_scene["broken.toml"])
+
+
+def test_a_dead_workers_item_is_retried(tmp_path, monkeypatch):
+    job = small_job(tmp_path)
+    victim = job.items()[2]
+    monkeypatch.setenv(FAULT_ENV, victim.id)  # the worker that first meets it exits, as a driver crash would
+    result = run(job, tmp_path / "out", workers=2)
+    assert (tmp_path / "out" / f".fault-{victim.id}").exists()  # it did die
+    assert sorted(r["id"] for r in result.rows) == sorted(i.id for i in job.items())
+    assert all(r["status"] == "ok" for r in result.rows)
+
+
+def test_data_channels_are_what_a_pipeline_reads(tmp_path):
+    import OpenEXR
+
+    job = small_job(tmp_path, size="64x64", data=["depth", "normal", "uv", "mask"],
+                    sweep={"axes": {"view": ["front"]}})
+    (row,) = run(job, tmp_path / "out", workers=1).rows
+    with OpenEXR.File(str(tmp_path / "out" / row["outputs"]["data"])) as exr:
+        channels = {name: np.asarray(c.pixels, np.float32) for name, c in exr.channels().items()}
+    mask = channels["mask.Y"] if "mask.Y" in channels else channels["mask"][..., 0]
+    depth = channels["depth.Z"] if "depth.Z" in channels else channels["depth"]
+    assert 0.2 < mask.mean() < 0.9 and set(np.unique(mask.round(3))) >= {0.0, 1.0}
+    inside = mask > 0.999
+    assert (depth[~(mask > 0)] == 0).all() and 0.5 < depth[inside].min() < depth[inside].max() < 1.2  # metres
+    normal = channels["normal"] if "normal" in channels else np.stack(
+        [channels[f"normal.{c}"] for c in "XYZ"], -1)
+    lengths = np.linalg.norm(normal[inside], axis=-1)
+    assert np.abs(lengths - 1).max() < 0.02 and np.median(normal[inside][:, 2]) > 0.5  # facing the camera
+    uv = channels["uv"] if "uv" in channels else np.stack([channels["uv.U"], channels["uv.V"]], -1)
+    # the mesh's UVs lie in [0, 1]; a pixel whose centre falls just off the triangle it shows (at a
+    # silhouette) extrapolates its barycentrics a little past
+    assert (uv[inside] >= -0.02).all() and (uv[inside] <= 1.02).all() and uv[inside].std() > 0.05
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="needs Ray (pip install 'dermis[ray]')")
+def test_ray_gives_the_local_pools_manifest_and_images(tmp_path):
+    import ray
+
+    job = small_job(tmp_path)
+    local = run(job, tmp_path / "local", workers=2)
+    try:
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+        on_ray = run(job, tmp_path / "ray", workers=2, use_ray=True)
+    finally:
+        ray.shutdown()
+    assert not on_ray.failed
+    assert _hashes(tmp_path / "ray") == {r["id"]: r["hashes"] for r in local.rows}
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in ("worker", "ms")} for r in rows]  # noqa: E731
+    assert strip(manifest_rows(tmp_path / "ray")) == strip(manifest_rows(tmp_path / "local"))
