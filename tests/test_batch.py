@@ -5,7 +5,6 @@ item retried, the data channels a learning pipeline reads."""
 from __future__ import annotations
 
 import importlib.util
-import json
 from pathlib import Path
 
 import numpy as np
@@ -136,18 +135,35 @@ def test_data_channels_are_what_a_pipeline_reads(tmp_path):
     assert (uv[inside] >= -0.02).all() and (uv[inside] <= 1.02).all() and uv[inside].std() > 0.05
 
 
+EXAMPLE_JOBS = ["parameter-study.toml", "relighting.toml"]
+
+
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="needs Ray (pip install 'dermis[ray]')")
-def test_ray_gives_the_local_pools_manifest_and_images(tmp_path):
+def test_ray_gives_the_local_pools_manifest_and_images_for_the_example_jobs(tmp_path):
+    """Both example jobs (the relighting one on the real head: 144 items with their data channels) on
+    the local pool and on a local Ray: the same rows and the same bytes."""
     import ray
 
-    job = small_job(tmp_path)
-    local = run(job, tmp_path / "local", workers=2)
+    from dermis.reference.scenes import lps_available
+
+    if not lps_available():
+        pytest.skip("the relighting example renders the real head scan (../shared)")
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in ("worker", "ms")} for r in rows]  # noqa: E731
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     try:
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
-        on_ray = run(job, tmp_path / "ray", workers=2, use_ray=True)
+        for name in EXAMPLE_JOBS:
+            job = read_job(ROOT / "examples" / name)
+            local = run(job, tmp_path / name / "local", workers=2)
+            on_ray = run(job, tmp_path / name / "ray", workers=2, use_ray=True)
+            assert not local.failed and not on_ray.failed and len(local.rows) == len(job.items())
+            assert strip(manifest_rows(tmp_path / name / "ray")) == strip(manifest_rows(tmp_path / name / "local"))
     finally:
         ray.shutdown()
-    assert not on_ray.failed
-    assert _hashes(tmp_path / "ray") == {r["id"]: r["hashes"] for r in local.rows}
-    strip = lambda rows: [{k: v for k, v in r.items() if k not in ("worker", "ms")} for r in rows]  # noqa: E731
-    assert strip(manifest_rows(tmp_path / "ray")) == strip(manifest_rows(tmp_path / "local"))
+
+
+def test_ray_missing_is_one_line(monkeypatch, tmp_path):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
+    with pytest.raises(DermisError, match=r"pip install \"dermis\[ray\]\""):
+        run(small_job(tmp_path), tmp_path / "out", use_ray=True)

@@ -57,8 +57,9 @@ def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
     return np.where(x <= 0.04045, x / 12.92, np.power((x + 0.055) / 1.055, 2.4))
 
 
-def write_png(path, srgb: np.ndarray) -> None:
-    """Write already sRGB-encoded values (uint8, or floats in [0, 1]) as an 8-bit PNG."""
+def write_png(path, srgb: np.ndarray, compress_level: int = 6) -> None:
+    """Write already sRGB-encoded values (uint8, or floats in [0, 1]) as an 8-bit PNG (zlib
+    ``compress_level`` 0-9: Pillow's 6 by default; batches use 1, several times faster)."""
     from PIL import Image
 
     if srgb.dtype != np.uint8:
@@ -66,7 +67,7 @@ def write_png(path, srgb: np.ndarray) -> None:
     mode = {1: "L", 3: "RGB", 4: "RGBA"}[srgb.shape[2] if srgb.ndim == 3 else 1]
     image = Image.fromarray(srgb if srgb.ndim == 2 or srgb.shape[2] > 1 else srgb[:, :, 0], mode)
     with atomic_path(path) as tmp:
-        image.save(tmp, format="PNG")
+        image.save(tmp, format="PNG", compress_level=int(compress_level))
 
 
 def write_exr(path, linear: np.ndarray, half: bool = True) -> None:

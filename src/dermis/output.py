@@ -44,8 +44,9 @@ def check_frame(image, what: str = "the frame") -> None:
                           "check [camera] position and target (or use --view)")
 
 
-def write_image(path: str | Path, image) -> None:
-    """Write a frame from ``Renderer.render`` (encoding matching the suffix), atomically.
+def write_image(path: str | Path, image, png_compression: int = 6) -> None:
+    """Write a frame from ``Renderer.render`` (encoding matching the suffix), atomically; a PNG with
+    zlib level ``png_compression``.
 
     The background is already composited, so the file is opaque RGB; the array's alpha
     (coverage) stays available to API users. A frame that shows nothing of the mesh, or holds NaN, is
@@ -55,6 +56,6 @@ def write_image(path: str | Path, image) -> None:
     check_frame(image, f"the frame for {path}")
     rgb = image[..., :3]
     if output_encoding(path) == "srgb":
-        write_png(path, rgb)
+        write_png(path, rgb, png_compression)
     else:
         write_exr(path, rgb)

@@ -14,6 +14,10 @@ import numpy as np
 from ..errors import DermisError
 from .job import Item, Job, light_vector
 
+# zlib level of the batch's PNGs: 1 writes a 512x512 frame several times faster than Pillow's 6, for
+# files about a fifth larger (a batch writes many; `dermis render` keeps 6)
+PNG_COMPRESSION = 1
+
 
 def file_hash(path) -> str:
     h = hashlib.sha256()
@@ -61,9 +65,8 @@ class ItemRenderer:
         row["ms"] = round((time.perf_counter() - start) * 1000.0, 2)
         return row
 
-    def _render(self, item: Item, row: dict) -> None:
-        from ..output import write_image
-        from ..scene.camera import CameraSpec
+    def prepare(self, item: Item):
+        """The item's renderer with its scene set as the item says, and (params, size, pipeline)."""
         from ..scene.lights import Light
 
         scene, base_params, base_lights, base_camera, renderer = self._renderer(item.scene)
@@ -95,18 +98,23 @@ class ItemRenderer:
         if "environment" in settings:
             renderer.set_environment(self._environment(settings["environment"]))
         size = tuple(int(v) for v in settings.get("size", "x".join(map(str, self.job.size))).split("x"))
-        pipeline = settings.get("pipeline", "single-pass")
+        return renderer, params, size, settings.get("pipeline", "single-pass")
+
+    def _render(self, item: Item, row: dict) -> None:
+        from ..output import write_image
+
+        renderer, params, size, pipeline = self.prepare(item)
         suffix = ".png" if self.job.format == "png" else ".exr"
         encoding = "srgb" if self.job.format == "png" else "linear"
         folder = self.out_dir / "items"
         folder.mkdir(parents=True, exist_ok=True)
         frame = renderer.render(params, encoding=encoding, size=size, pipeline=pipeline)
         outputs = {"final": folder / f"{item.id}{suffix}"}
-        write_image(outputs["final"], frame)
+        write_image(outputs["final"], frame, PNG_COMPRESSION)
         for layer in self.job.layers:
             outputs[layer] = folder / f"{item.id}.{layer}{suffix}"
             write_image(outputs[layer], renderer.render(params, layer=layer, encoding=encoding, size=size,
-                                                        pipeline=pipeline))
+                                                        pipeline=pipeline), PNG_COMPRESSION)
         if self.job.data:
             outputs["data"] = folder / f"{item.id}.data.exr"
             write_data_exr(outputs["data"], self._data_channels(renderer, params, size, frame), self.job.data)
