@@ -167,3 +167,23 @@ def test_ray_missing_is_one_line(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
     with pytest.raises(DermisError, match=r"pip install \"dermis\[ray\]\""):
         run(small_job(tmp_path), tmp_path / "out", use_ray=True)
+
+
+def test_camera_orbit_turns_the_view_around_its_target(tmp_path):
+    job = small_job(tmp_path, sweep={"axes": {"camera.azimuth": [0.0, 360.0, 180.0], "camera.elevation": [0.0]}})
+    rows = {r["settings"]["camera.azimuth"]: r for r in run(job, tmp_path / "out", workers=1).rows}
+    assert all(r["status"] == "ok" for r in rows.values())
+    assert rows[0.0]["hashes"]["final"] == rows[360.0]["hashes"]["final"]  # all the way round: the same view
+    assert rows[0.0]["hashes"]["final"] != rows[180.0]["hashes"]["final"]
+
+
+def test_workers_that_cannot_start_are_one_clear_error(tmp_path, monkeypatch):
+    """Spawned workers import the caller's main module; where that cannot be done they die at start-up,
+    and the batch says so instead of recording every item as failed."""
+    import sys
+
+    main = sys.modules["__main__"]
+    monkeypatch.setattr(main, "__spec__", None, raising=False)  # so spawn runs the main module by its path
+    monkeypatch.setattr(main, "__file__", str(tmp_path / "no-such-script.py"), raising=False)
+    with pytest.raises(DermisError, match="die as they start"):
+        run(small_job(tmp_path), tmp_path / "out", workers=1)

@@ -95,6 +95,9 @@ class ItemRenderer:
         renderer.scene.lights = lights
         renderer.scene.camera = (replace(base_camera, view=settings["view"]) if "view" in settings
                                  else base_camera)
+        if "camera.azimuth" in settings or "camera.elevation" in settings:
+            renderer.scene.camera = orbit(renderer, settings.get("camera.azimuth", 0.0),
+                                          settings.get("camera.elevation", 0.0))
         if "environment" in settings:
             renderer.set_environment(self._environment(settings["environment"]))
         size = tuple(int(v) for v in settings.get("size", "x".join(map(str, self.job.size))).split("x"))
@@ -150,6 +153,25 @@ class ItemRenderer:
         for *_, renderer in self._scenes.values():
             renderer.release()
         self._scenes.clear()
+
+
+def orbit(renderer, azimuth_deg: float, elevation_deg: float):
+    """The camera the view frames, turned around its target: ``azimuth`` degrees about the world's up
+    (y) axis, then raised ``elevation`` degrees; at the same distance, looking at the same point."""
+    import math
+
+    from ..scene.camera import CameraSpec
+
+    framed = renderer.camera()
+    offset = np.asarray(framed.position, np.float64) - framed.target
+    distance = float(np.linalg.norm(offset))
+    heading = math.atan2(offset[0], offset[2]) + math.radians(azimuth_deg)
+    pitch = math.asin(max(-1.0, min(1.0, offset[1] / distance))) + math.radians(elevation_deg)
+    pitch = max(-math.radians(89.0), min(math.radians(89.0), pitch))  # never straight down the up axis
+    direction = np.array([math.cos(pitch) * math.sin(heading), math.sin(pitch), math.cos(pitch) * math.cos(heading)])
+    position = framed.target + direction * distance
+    return CameraSpec(view=renderer.scene.camera.view, fov_y=framed.fov_y,
+                      position=tuple(float(v) for v in position), target=tuple(float(v) for v in framed.target))
 
 
 def write_data_exr(path, channels: dict, wanted) -> None:

@@ -129,7 +129,9 @@ def _run_local(job: Job, out_dir: Path, todo: list, workers: int, finish) -> Non
     threads = rasteriser_threads(workers)
     retries = {item.id: 0 for item in todo}
     queue = list(todo)
+    barren = 0  # pools in a row that broke before finishing any item
     while queue:
+        finished_here = 0
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_init_worker, initargs=(job, str(out_dir), threads))
         pending = {}
@@ -149,8 +151,15 @@ def _run_local(job: Job, out_dir: Path, todo: list, workers: int, finish) -> Non
                         pending[future] = item  # lost with its worker: it goes round again below
                         raise
                     finish(row)
+                    finished_here += 1
         except BrokenProcessPool:
-            # a worker died (a crash in the driver, out of memory): its items go round again
+            # a worker died (a crash in the driver, out of memory): its items go round again. Pools that
+            # die before finishing anything, twice running, are workers that cannot start at all
+            barren = 0 if finished_here else barren + 1
+            if barren >= 2:
+                raise DermisError("the batch's worker processes die as they start; run it from a script "
+                                  "file (spawned workers import the caller's main module: not standard input), "
+                                  "or see the workers' own errors with --workers 1 and DERMIS_NATIVE_STDERR=1") from None
             lost = list(pending.values())
             for item in lost:
                 retries[item.id] += 1
