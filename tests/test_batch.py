@@ -187,3 +187,14 @@ def test_workers_that_cannot_start_are_one_clear_error(tmp_path, monkeypatch):
     monkeypatch.setattr(main, "__file__", str(tmp_path / "no-such-script.py"), raising=False)
     with pytest.raises(DermisError, match="die as they start"):
         run(small_job(tmp_path), tmp_path / "out", workers=1)
+
+
+def test_environment_rotation_turns_the_light_around(tmp_path):
+    hdr = ROOT.parent / "shared" / "assets" / "hdri" / "studio_small_09_1k.hdr"
+    if not hdr.is_file():
+        pytest.skip("the studio environment lives in ../shared")
+    job = small_job(tmp_path, sweep={"axes": {"environment": [str(hdr)], "environment.rotation": [0.0, 360.0, 90.0]}})
+    rows = {r["settings"]["environment.rotation"]: r for r in run(job, tmp_path / "out", workers=1).rows}
+    assert all(r["status"] == "ok" for r in rows.values()), [r["error"] for r in rows.values()]
+    assert rows[0.0]["hashes"]["final"] == rows[360.0]["hashes"]["final"]
+    assert rows[0.0]["hashes"]["final"] != rows[90.0]["hashes"]["final"]

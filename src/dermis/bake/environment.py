@@ -423,13 +423,24 @@ def default_environment(size: int = 64) -> EnvironmentCubes:
     return _read_only(cubes_from_radiance(procedural_radiance(face_directions(size)), source="procedural studio"))
 
 
-def environment_from_image(path, cube_size: int = 128, irradiance_size: int = 32) -> EnvironmentCubes:
-    """The cubes of an equirectangular ``.hdr`` or ``.exr``: SH9 irradiance and prefiltered reflections."""
+def rotate_equirect(image: np.ndarray, degrees: float) -> np.ndarray:
+    """An equirectangular image turned ``degrees`` about the up axis (+Y): its columns rolled, so what
+    lay at u lies at u + degrees / 360 (whole columns: 360 / width degrees apart)."""
+    return np.roll(image, int(round(float(degrees) / 360.0 * image.shape[1])), axis=1)
+
+
+def environment_from_image(path, cube_size: int = 128, irradiance_size: int = 32,
+                           rotation_deg: float = 0.0) -> EnvironmentCubes:
+    """The cubes of an equirectangular ``.hdr`` or ``.exr``: SH9 irradiance and prefiltered reflections;
+    the image turned ``rotation_deg`` about the up axis first (:func:`rotate_equirect`)."""
     cube_size = int(cube_size)
     if cube_size < 1 or cube_size & (cube_size - 1):
         raise DermisError(f"{path}: the cube size must be a power of two, got {cube_size}")
-    radiance = equirect_to_cube(read_environment_image(path), cube_size)
-    return cubes_from_radiance(radiance, irradiance_size, source=str(path))
+    image = read_environment_image(path)
+    if rotation_deg:
+        image = rotate_equirect(image, rotation_deg)
+    radiance = equirect_to_cube(image, cube_size)
+    return cubes_from_radiance(radiance, irradiance_size, source=f"{path}" + (f" turned {rotation_deg:g} deg" if rotation_deg else ""))
 
 
 # --- baked environment folders -------------------------------------------------------------------------

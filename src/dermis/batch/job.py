@@ -21,7 +21,8 @@ An axis is a list of values (product: every combination; zip: the i-th of each, 
 random: one of the list each draw) or, for ``random``, a ``{ min = , max = }`` range drawn uniformly.
 Axes: ``shading``, ``preset``, ``view``, ``pipeline``, ``size``, ``environment`` (a file), ``light.azimuth``,
 ``light.elevation``, ``light.intensity``, ``camera.azimuth`` and ``camera.elevation`` (an orbit around the
-framed view's target, degrees), ``set.NAME``, ``technique.NAME``. An item is a scene and one
+framed view's target, degrees), ``environment.rotation`` (degrees about the up axis), ``set.NAME``,
+``technique.NAME``. An item is a scene and one
 value per axis; its id hashes both, so the same job and seed always give the same items.
 """
 
@@ -123,6 +124,8 @@ def _check_value(axis: str, value, where: str):
         return number(value, where, -90.0, 90.0)
     if axis == "light.intensity":
         return number(value, where, 0.0, 1e6)
+    if axis == "environment.rotation":
+        return number(value, where, -360.0, 360.0)
     if axis == "camera.azimuth":
         return number(value, where, -360.0, 360.0)
     if axis == "camera.elevation":
@@ -143,7 +146,7 @@ def _check_value(axis: str, value, where: str):
 
 def _check_axis_name(axis: str, where: str) -> str:
     fixed = (*_CHOICES, "size", "environment", "light.azimuth", "light.elevation", "light.intensity",
-             "camera.azimuth", "camera.elevation")
+             "camera.azimuth", "camera.elevation", "environment.rotation")
     if axis in fixed or (axis.startswith("set.") and axis[4:] in _PARAMETERS) or \
             (axis.startswith("technique.") and axis[10:] in _TECHNIQUES):
         return axis

@@ -45,12 +45,19 @@ class ItemRenderer:
                                     Renderer(scene, size=self.job.size))
         return self._scenes[source]
 
-    def _environment(self, path: str):
-        if path not in self._environments:
-            from ..bake.environment import load_environment
+    def _environment(self, path: str, rotation_deg: float = 0.0):
+        key = (path, rotation_deg)
+        if key not in self._environments:
+            from ..bake.environment import IMAGE_SUFFIXES, environment_from_image, load_environment
 
-            self._environments[path] = load_environment(Path(path))
-        return self._environments[path]
+            if not rotation_deg:
+                self._environments[key] = load_environment(Path(path))
+            elif Path(path).suffix.lower() in IMAGE_SUFFIXES:
+                self._environments[key] = environment_from_image(Path(path), rotation_deg=rotation_deg)
+            else:
+                raise DermisError(f"{path}: environment.rotation turns an equirectangular .hdr/.exr; a baked "
+                                  "folder's cubes cannot be turned (give the image it was baked from)")
+        return self._environments[key]
 
     def render(self, item: Item) -> dict:
         """Render ``item`` and write its outputs; a row for the manifest (status failed, with the one-line
@@ -98,8 +105,12 @@ class ItemRenderer:
         if "camera.azimuth" in settings or "camera.elevation" in settings:
             renderer.scene.camera = orbit(renderer, settings.get("camera.azimuth", 0.0),
                                           settings.get("camera.elevation", 0.0))
-        if "environment" in settings:
-            renderer.set_environment(self._environment(settings["environment"]))
+        if "environment" in settings or "environment.rotation" in settings:
+            source = settings.get("environment") or (str(scene.environment) if scene.environment else None)
+            if source is None:
+                raise DermisError("environment.rotation: the scene has no environment file to turn; sweep "
+                                  "environment = [\"studio.hdr\"] beside it")
+            renderer.set_environment(self._environment(source, settings.get("environment.rotation", 0.0)))
         size = tuple(int(v) for v in settings.get("size", "x".join(map(str, self.job.size))).split("x"))
         return renderer, params, size, settings.get("pipeline", "single-pass")
 
