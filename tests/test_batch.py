@@ -5,6 +5,7 @@ item retried, the data channels a learning pipeline reads."""
 from __future__ import annotations
 
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -198,3 +199,32 @@ def test_environment_rotation_turns_the_light_around(tmp_path):
     assert all(r["status"] == "ok" for r in rows.values()), [r["error"] for r in rows.values()]
     assert rows[0.0]["hashes"]["final"] == rows[360.0]["hashes"]["final"]
     assert rows[0.0]["hashes"]["final"] != rows[90.0]["hashes"]["final"]
+
+
+def test_ctrl_c_stops_cleanly_and_a_rerun_goes_on(tmp_path):
+    """SIGINT to `dermis batch` mid-run: exit 130, a manifest of whole rows whose outputs all exist;
+    the rerun renders only the rest."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    job_file = tmp_path / "job.toml"
+    azimuths = ", ".join(str(a) for a in range(0, 360, 12))  # 30 items
+    job_file.write_text(f'scenes = ["default"]\nsize = "48x48"\n[sweep.axes]\n"light.azimuth" = [{azimuths}]\n')
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "dermis", "batch", str(job_file), "--out-dir", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    manifest = out / "manifest.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and (not manifest.exists() or len(manifest.read_text().splitlines()) < 3):
+        time.sleep(0.1)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr[-500:]
+    assert "Traceback" not in stderr
+    rows = [json.loads(line) for line in manifest.read_text().splitlines()]  # every line whole
+    assert 3 <= len(rows) < 30
+    assert all((out / r["outputs"]["final"]).is_file() for r in rows)
+    rerun = run(read_job(job_file), out, workers=1)
+    assert rerun.skipped == len(rows) and len(rerun.rows) == 30 - len(rows)
