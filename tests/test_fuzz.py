@@ -64,3 +64,37 @@ def test_any_value_at_any_scene_key(tmp_path_factory, where, value):
         load_scene(folder / "scene.toml")
     except DermisError as exc:
         assert "\n" not in str(exc) and len(str(exc)) <= 400, str(exc)
+
+
+# --- hypothesis: any TOML value at any key of a batch job ---------------------------------------------------
+JOB_KEYS = ([(None, k) for k in ("scenes", "size", "format", "layers", "data", "seed", "sweep")]
+            + [("sweep", k) for k in ("mode", "count", "axes")]
+            + [("axes", k) for k in ("shading", "view", "light.azimuth", "camera.elevation", "set.sss_intensity",
+                                     "technique.rim", "environment", "environment.rotation", "size", "unknown")])
+
+
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(where=st.sampled_from(JOB_KEYS), value=TOML_VALUES, mode=st.sampled_from(["product", "zip", "random"]))
+def test_any_value_at_any_job_key(tmp_path_factory, where, value, mode):
+    """Whatever value sits at whichever key of a job, reading it and expanding its items either works or
+    is one DermisError line (nothing is rendered: no GL)."""
+    from fuzzing import toml_document
+
+    from dermis.batch import read_job
+    from dermis.errors import DermisError
+
+    folder = tmp_path_factory.mktemp("job")
+    data: dict = {"scenes": ["default"], "sweep": {"mode": mode, "count": 3, "axes": {"view": ["front"]}}}
+    table, key = where
+    if table is None:
+        data[key] = value
+    elif table == "sweep":
+        data["sweep"][key] = value
+    else:
+        data["sweep"]["axes"][key] = value
+    (folder / "job.toml").write_text(toml_document(data))
+    try:
+        items = read_job(folder / "job.toml").items()
+        assert all(len(item.id) == 12 for item in items)
+    except DermisError as exc:
+        assert "\n" not in str(exc) and len(str(exc)) <= 400, str(exc)

@@ -181,8 +181,8 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
     fmt = text(data.get("format", "png"), f"{where} format", FORMATS)
     from ..params import LAYER_NAMES
 
-    layers = [text(v, f"{where} layers", LAYER_NAMES) for v in data.get("layers", [])]
-    channels = [text(v, f"{where} data", DATA_CHANNELS) for v in data.get("data", [])]
+    layers = [text(v, f"{where} layers", LAYER_NAMES) for v in _list(data.get("layers", []), f"{where} layers")]
+    channels = [text(v, f"{where} data", DATA_CHANNELS) for v in _list(data.get("data", []), f"{where} data")]
     seed = int(number(data.get("seed", 0), f"{where} seed", 0, 2 ** 31))
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
@@ -219,6 +219,12 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
             if not Path(e).exists():
                 raise DermisError(f"{where} sweep.axes.environment: {e}: not found")
     return job
+
+
+def _list(value, where: str) -> list:
+    if not isinstance(value, list):
+        raise DermisError(f"{where}: expected a list, got {type(value).__name__}")
+    return value
 
 
 def read_job(path) -> Job:
