@@ -210,21 +210,23 @@ def test_ctrl_c_stops_cleanly_and_a_rerun_goes_on(tmp_path):
     import time
 
     job_file = tmp_path / "job.toml"
-    azimuths = ", ".join(str(a) for a in range(0, 360, 12))  # 30 items
-    job_file.write_text(f'scenes = ["default"]\nsize = "48x48"\n[sweep.axes]\n"light.azimuth" = [{azimuths}]\n')
+    # 60 items of some size, the signal sent as the first is written: seconds of work left then, so the
+    # signal lands mid-run even on a loaded machine
+    azimuths = ", ".join(str(a) for a in range(0, 360, 6))
+    job_file.write_text(f'scenes = ["default"]\nsize = "160x160"\n[sweep.axes]\n"light.azimuth" = [{azimuths}]\n')
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "dermis", "batch", str(job_file), "--out-dir", str(out)],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     manifest = out / "manifest.jsonl"
     deadline = time.time() + 120
-    while time.time() < deadline and (not manifest.exists() or len(manifest.read_text().splitlines()) < 3):
-        time.sleep(0.1)
+    while time.time() < deadline and (not manifest.exists() or not manifest.read_text().strip()):
+        time.sleep(0.02)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr[-500:]
     assert "Traceback" not in stderr
     rows = [json.loads(line) for line in manifest.read_text().splitlines()]  # every line whole
-    assert 3 <= len(rows) < 30
+    assert 1 <= len(rows) < 60
     assert all((out / r["outputs"]["final"]).is_file() for r in rows)
     rerun = run(read_job(job_file), out, workers=1)
-    assert rerun.skipped == len(rows) and len(rerun.rows) == 30 - len(rows)
+    assert rerun.skipped == len(rows) and len(rerun.rows) == 60 - len(rows)
