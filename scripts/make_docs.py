@@ -80,6 +80,8 @@ TECHNIQUE_DOCS = {
     "sum-of-gaussians": ("diffusion", "L_1 = irradiance, L_i = G(v_i - v_(i-1)) * L_(i-1) (separable, in mm through the stretch "
                          "map), diffuse = sum_i w_i L_i per channel; v_i, w_i fitted to the skin's Monte-Carlo profile "
                          "(dermis.optics.gaussians) [d'Eon, Luebke & Enderton 2007]", [], "final"),
+    "fxaa": ("speed", "luma l = sqrt(Y); dir = (-(l_nw + l_ne - l_sw - l_se), l_nw + l_sw - l_ne - l_se), scaled to at most 8 "
+             "texels; two taps along dir, or four where their luma stays in the 3x3 range [Lottes 2009]", [], "final"),
     "skin-albedo": ("physical", "albedo = Rd min(colourMap s, 1): Rd the skin's total diffuse reflectance from its coefficients "
                     "(the transport equation, dermis.optics), s = 1 / the colour map's 99th percentile per channel "
                     "(the pigment modulation the path tracer filters by)", [], "diffuse"),

@@ -151,6 +151,8 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2", ("ear-mask", "nose-mask")),
     Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
     Technique("post-blur", False, "post-process blur of the screen image where the translucency factor says, §6"),
+    Technique("fxaa", False, "fast approximate anti-aliasing of the resolved image [Lottes 2009], for one sample "
+              "a pixel (--samples 0) instead of 4x MSAA"),
     Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
               "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
     Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),

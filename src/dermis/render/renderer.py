@@ -734,6 +734,20 @@ class Renderer:
                     self._fullscreen(blur)
                     hdr = texture
 
+        # --- PASS 5b (fxaa only): anti-aliasing of the resolved image, for a one-sample buffer
+        if params.enabled("fxaa") and not spec.data:
+            with self._pass("fxaa"):
+                if hdr is None:  # forward and multisampled: resolved first
+                    ctx.copy_framebuffer(targets.resolved, targets.forward.msaa_views[0])
+                    hdr = targets.resolved_texture
+                fbo, texture = targets.post[1] if hdr is targets.post[0][1] else targets.post[0]
+                draw_into(fbo, (0, 0, *self.size))
+                hdr.use(location=_OWN_UNITS["t_hdr"])
+                self._fullscreen(self._program("fullscreen.vert", "post_fxaa.frag"))
+                hdr = texture
+        # after a full-screen pass the whole frame holds the image: the output pass draws it all
+        whole_frame = post_blur or (params.enabled("fxaa") and not spec.data)
+
         # --- PASS 6: exposure and encoding, then the read back
         mode = "data" if spec.data else encoding
         out = targets.output["f1" if encoding == "srgb" else "f4"]
@@ -741,7 +755,7 @@ class Renderer:
             draw_into(out, (0, 0, *self.size))
             # shaded from the visibility buffer, only the covered cells hold anything: the rest is
             # the background, which a clear writes exactly as the shader would (alpha 0)
-            over_cells = visibility and not post_blur
+            over_cells = visibility and not whole_frame
             vertex = "cells.vert" if over_cells else "fullscreen.vert"
             if hdr is None:
                 post = self._program(vertex, "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))

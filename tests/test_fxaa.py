@@ -1,0 +1,40 @@
+"""FXAA on a one-sample visibility buffer: its edges against a 16x supersampled render of the same head."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dermis.render.renderer import Renderer
+from dermis.scene.scene import load_scene
+
+W = H = 128
+
+
+def _render(scene, ctx, size, samples, fxaa):
+    params = scene.params.copy()
+    params.set_technique("fxaa", fxaa)
+    with Renderer(scene, size=size, samples=samples, ctx=ctx) as renderer:
+        return renderer.render(params, encoding="linear")
+
+
+@pytest.mark.parametrize("source", ["default", "lps"])
+def test_fxaa_edges_come_closer_to_the_supersampled_render(ctx, source, lps_scene_file):
+    if source == "lps" and lps_scene_file is None:
+        pytest.skip("the real head lives in ../shared")
+    scene = load_scene(None if source == "default" else lps_scene_file)
+    big = _render(scene, ctx, (4 * W, 4 * H), 0, False)
+    reference = big.reshape(H, 4, W, 4, 4).mean(axis=(1, 3))  # 16 samples a pixel, box-filtered
+    edges = (reference[..., 3] > 0.02) & (reference[..., 3] < 0.98)
+    inside = reference[..., 3] > 0.999
+    plain = _render(scene, ctx, (W, H), 0, False)
+    smoothed = _render(scene, ctx, (W, H), 0, True)
+
+    def error(image, where):
+        return float(np.abs(image[..., :3] - reference[..., :3])[where].mean())
+
+    assert edges.sum() > 100
+    assert error(smoothed, edges) < 0.75 * error(plain, edges), (error(smoothed, edges), error(plain, edges))
+    # inside the head FXAA also softens the skin's finest detail (pores, stubble have contrast too): the
+    # error there grows, by 30 % on the default head; bounded so a blur of everything would fail
+    assert error(smoothed, inside) < 1.5 * error(plain, inside)
