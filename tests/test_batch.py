@@ -215,8 +215,11 @@ def test_ctrl_c_stops_cleanly_and_a_rerun_goes_on(tmp_path):
     azimuths = ", ".join(str(a) for a in range(0, 360, 6))
     job_file.write_text(f'scenes = ["default"]\nsize = "160x160"\n[sweep.axes]\n"light.azimuth" = [{azimuths}]\n')
     out = tmp_path / "out"
+    # a test run in the background (a shell's `&`) inherits SIGINT ignored, and so would the batch:
+    # give it the default disposition, as a terminal's foreground process has
     process = subprocess.Popen([sys.executable, "-m", "dermis", "batch", str(job_file), "--out-dir", str(out)],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     manifest = out / "manifest.jsonl"
     deadline = time.time() + 120
     while time.time() < deadline and (not manifest.exists() or not manifest.read_text().strip()):
