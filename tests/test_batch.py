@@ -4,7 +4,6 @@ item retried, the data channels a learning pipeline reads."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -82,11 +81,10 @@ def test_pool_renders_resumes_and_gives_the_same_images(tmp_path):
     redo = run(job, tmp_path / "a", workers=1)
     assert [r["id"] for r in redo.rows] == [victim["id"]] and redo.skipped == 3
     assert _hashes(tmp_path / "a")[victim["id"]] == victim["hashes"]
-    if importlib.util.find_spec("pyarrow"):
-        import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # a test dependency: the Parquet manifest is checked, not skipped
 
-        table = pq.read_table(tmp_path / "a" / "manifest.parquet")
-        assert table.num_rows == 4 and "setting.light.azimuth" in table.column_names
+    table = pq.read_table(tmp_path / "a" / "manifest.parquet")
+    assert table.num_rows == 4 and "setting.light.azimuth" in table.column_names
 
 
 def test_a_bad_item_is_recorded_and_the_batch_goes_on(tmp_path):
@@ -136,23 +134,19 @@ def test_data_channels_are_what_a_pipeline_reads(tmp_path):
     assert (uv[inside] >= -0.02).all() and (uv[inside] <= 1.02).all() and uv[inside].std() > 0.05
 
 
-EXAMPLE_JOBS = ["parameter-study.toml", "relighting.toml"]
-
-
-@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="needs Ray (pip install 'dermis[ray]')")
 def test_ray_gives_the_local_pools_manifest_and_images_for_the_example_jobs(tmp_path):
-    """Both example jobs (the relighting one on the real head: 144 items with their data channels) on
-    the local pool and on a local Ray: the same rows and the same bytes."""
+    """Both example jobs (the relighting one on the real head: 144 items with their data channels, where
+    ../shared has it) on the local pool and on a local Ray: the same rows and the same bytes. Ray is a
+    test dependency: this runs in CI, it does not skip."""
     import ray
 
     from dermis.reference.scenes import lps_available
 
-    if not lps_available():
-        pytest.skip("the relighting example renders the real head scan (../shared)")
+    names = ["parameter-study.toml"] + (["relighting.toml"] if lps_available() else [])
     strip = lambda rows: [{k: v for k, v in r.items() if k not in ("worker", "ms")} for r in rows]  # noqa: E731
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     try:
-        for name in EXAMPLE_JOBS:
+        for name in names:
             job = read_job(ROOT / "examples" / name)
             local = run(job, tmp_path / name / "local", workers=2)
             on_ray = run(job, tmp_path / name / "ray", workers=2, use_ray=True)
@@ -191,9 +185,13 @@ def test_workers_that_cannot_start_are_one_clear_error(tmp_path, monkeypatch):
 
 
 def test_environment_rotation_turns_the_light_around(tmp_path):
-    hdr = ROOT.parent / "shared" / "assets" / "hdri" / "studio_small_09_1k.hdr"
-    if not hdr.is_file():
-        pytest.skip("the studio environment lives in ../shared")
+    from dermis.images import write_exr
+
+    # an equirectangular environment of its own: one bright patch on a dim sky
+    sky = np.full((32, 64, 3), 0.05, np.float32)
+    sky[8:16, 10:16] = 20.0
+    hdr = tmp_path / "patch.exr"
+    write_exr(hdr, sky, half=False)
     job = small_job(tmp_path, sweep={"axes": {"environment": [str(hdr)], "environment.rotation": [0.0, 360.0, 90.0]}})
     rows = {r["settings"]["environment.rotation"]: r for r in run(job, tmp_path / "out", workers=1).rows}
     assert all(r["status"] == "ok" for r in rows.values()), [r["error"] for r in rows.values()]

@@ -19,10 +19,9 @@ def _render(scene, ctx, size, samples, fxaa):
 
 
 @pytest.mark.parametrize("source", ["default", "lps"])
-def test_fxaa_edges_come_closer_to_the_supersampled_render(ctx, source, lps_scene_file):
-    if source == "lps" and lps_scene_file is None:
-        pytest.skip("the real head lives in ../shared")
-    scene = load_scene(None if source == "default" else lps_scene_file)
+def test_fxaa_edges_come_closer_to_the_supersampled_render(ctx, source, request):
+    # the real head's fixture skips where ../shared lacks the scan; the default head always runs
+    scene = load_scene(None if source == "default" else request.getfixturevalue("lps_scene_file"))
     big = _render(scene, ctx, (4 * W, 4 * H), 0, False)
     reference = big.reshape(H, 4, W, 4, 4).mean(axis=(1, 3))  # 16 samples a pixel, box-filtered
     edges = (reference[..., 3] > 0.02) & (reference[..., 3] < 0.98)

@@ -53,6 +53,12 @@ def text(value, where: str, choices: tuple[str, ...] | None = None) -> str:
     return value
 
 
+def a_list(value, where: str) -> list:
+    if not isinstance(value, list):
+        raise DermisError(f"{where}: expected a list, got {type_name(value)} {shown(value)}")
+    return value
+
+
 def boolean(value, where: str) -> bool:
     if not isinstance(value, bool):
         raise DermisError(f"{where}: expected true or false, got {type_name(value)} {shown(value)}")

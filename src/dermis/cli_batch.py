@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -22,7 +23,7 @@ def batch(
     """Render every item of a sweep (scenes x parameters, lights, looks, views, environments) with a
     manifest of what each was: resumable, failures recorded and skipped, the same job gives the same images."""
     from . import batch as batch_api
-    from .batch.run import check_workers, done_items
+    from .batch.run import check_workers
 
     try:
         job = batch_api.read_job(job_path)
@@ -43,17 +44,14 @@ def batch(
                       TextColumn("{task.fields[rate]} items/s, {task.fields[failed]} failed"), TimeRemainingColumn(),
                       console=err, transient=False) as bar:
             task = bar.add_task("batch", total=len(items), rate="-", failed=0)
-            import time
-
-            start = time.perf_counter()
+            start, first = time.perf_counter(), []  # run() reports what was done before it first
 
             def progress(done, total, failed):
-                rate = (done - result_skipped[0]) / max(time.perf_counter() - start, 1e-6)
+                if not first:
+                    first.append(done)
+                rate = (done - first[0]) / max(time.perf_counter() - start, 1e-6)
                 bar.update(task, completed=done, rate=f"{rate:.2f}", failed=failed)
 
-            done_before = done_items(out_dir)
-            result_skipped = [sum(1 for item in items if item.id in done_before)]
-            bar.update(task, completed=result_skipped[0])
             result = batch_api.run(job, out_dir, workers=workers, use_ray=use_ray, ray_address=ray_address,
                                    progress=progress)
     except DermisError as exc:

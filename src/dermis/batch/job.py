@@ -36,7 +36,7 @@ import random
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..checked_values import number, text
+from ..checked_values import a_list, boolean, number, text
 from ..errors import DermisError
 from ..params import PARAMETERS, PIPELINES, PRESET_NAMES, SHADING_NAMES, TECHNIQUES
 
@@ -138,9 +138,7 @@ def _check_value(axis: str, value, where: str):
             return triple(value, where, p.min, p.max, "r, g, b")
         return number(value, where, p.min, p.max)
     if axis.startswith("technique."):
-        if not isinstance(value, bool):
-            raise DermisError(f"{where}: expected true or false, got {value!r}")
-        return value
+        return boolean(value, where)
     raise AssertionError(axis)
 
 
@@ -181,8 +179,8 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
     fmt = text(data.get("format", "png"), f"{where} format", FORMATS)
     from ..params import LAYER_NAMES
 
-    layers = [text(v, f"{where} layers", LAYER_NAMES) for v in _list(data.get("layers", []), f"{where} layers")]
-    channels = [text(v, f"{where} data", DATA_CHANNELS) for v in _list(data.get("data", []), f"{where} data")]
+    layers = [text(v, f"{where} layers", LAYER_NAMES) for v in a_list(data.get("layers", []), f"{where} layers")]
+    channels = [text(v, f"{where} data", DATA_CHANNELS) for v in a_list(data.get("data", []), f"{where} data")]
     seed = int(number(data.get("seed", 0), f"{where} seed", 0, 2 ** 31))
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
@@ -219,12 +217,6 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
             if not Path(e).exists():
                 raise DermisError(f"{where} sweep.axes.environment: {e}: not found")
     return job
-
-
-def _list(value, where: str) -> list:
-    if not isinstance(value, list):
-        raise DermisError(f"{where}: expected a list, got {type(value).__name__}")
-    return value
 
 
 def read_job(path) -> Job:

@@ -96,13 +96,15 @@ def _append(manifest, row: dict) -> None:
 def run(job: Job, out_dir, *, workers: int = 1, ray_address: str | None = None, use_ray: bool = False,
         progress=None) -> BatchResult:
     """Render every item of ``job`` not done yet into ``out_dir``; ``progress(done, total, failed)`` is
-    called as items finish. Returns this run's rows (the manifest holds every run's)."""
+    called once before (with the items done by earlier runs) and as items finish. Returns this run's rows (the manifest holds every run's)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     items = job.items()
     done = done_items(out_dir)
     todo = [item for item in items if item.id not in done]
     result = BatchResult(skipped=len(items) - len(todo), manifest=out_dir / MANIFEST)
+    if progress is not None:
+        progress(result.skipped, len(items), 0)
     if not todo:
         write_parquet(out_dir)
         return result
