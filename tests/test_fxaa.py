@@ -37,3 +37,27 @@ def test_fxaa_edges_come_closer_to_the_supersampled_render(ctx, source, request)
     # inside the head FXAA also softens the skin's finest detail (pores, stubble have contrast too): the
     # error there grows, by 30 % on the default head; bounded so a blur of everything would fail
     assert error(smoothed, inside) < 1.5 * error(plain, inside)
+
+
+def test_fxaa_reaches_the_pixels_just_outside_the_head(ctx):
+    # drawn over the covered cells and those within a pixel of them: background pixels next to the
+    # silhouette are smoothed even where they lie in a cell the head does not cover, and the
+    # background further away is left exactly as it is
+    from scipy.ndimage import binary_dilation
+
+    from dermis.render.cells import CELL
+
+    scene = load_scene(None)
+    size = (160, 128)
+    plain = _render(scene, ctx, size, 0, False)
+    smoothed = _render(scene, ctx, size, 0, True)
+    head = plain[..., 3] > 0
+    ring = binary_dilation(head) & ~head
+    h, w = head.shape
+    # the cells as the renderer sees them (row 0 of its target is the image's bottom row)
+    cells = head[::-1].reshape(h // CELL, CELL, w // CELL, CELL).any(axis=(1, 3))
+    in_empty_cell = ~np.repeat(np.repeat(cells, CELL, 0), CELL, 1)[::-1]
+    reached = ring & in_empty_cell & (smoothed[..., 3] > 0)
+    assert reached.sum() > 0
+    far = ~binary_dilation(head, iterations=2)
+    np.testing.assert_array_equal(smoothed[far], plain[far])

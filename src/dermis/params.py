@@ -153,6 +153,9 @@ TECHNIQUES: tuple[Technique, ...] = (
     Technique("post-blur", False, "post-process blur of the screen image where the translucency factor says, §6"),
     Technique("fxaa", False, "fast approximate anti-aliasing of the resolved image [Lottes 2009], for one sample "
               "a pixel (--samples 0) instead of 4x MSAA"),
+    Technique("half-rate-diffuse", False, "the diffuse light and the shadows shaded at half resolution each way and "
+              "brought up by a depth- and normal-aware (joint bilateral) upsampling; the colour map, specular, "
+              "perspiration and silhouettes stay at full rate [Kopf et al. 2007] (visibility buffer)"),
     Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
               "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
     Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),

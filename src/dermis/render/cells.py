@@ -36,14 +36,16 @@ class CoverageCells:
         self.buffer = ctx.buffer(vertices.tobytes())
         self._vaos: dict = {}
 
-    def find(self, coverage, channel: int = 0) -> None:
-        """Mark the cells where ``coverage`` (a texture of this size) is > 0 in ``channel``."""
+    def find(self, coverage, channel: int = 0, scale: int = 1, margin: int = 0) -> None:
+        """Mark the cells where ``coverage`` (a texture ``scale`` times this size each way) is > 0 in
+        ``channel``, within the cell or ``margin`` texels of coverage around it."""
         r = self.renderer
         program = r._program("fullscreen.vert", "cells.frag")
         draw_into(self.fbo, (0, 0, *self.grid))
         coverage.use(location=r.own_unit("t_coverage"))
-        set_uniform(program, "u_cell", CELL)
+        set_uniform(program, "u_cell", CELL * int(scale))
         set_uniform(program, "u_channel", int(channel))
+        set_uniform(program, "u_margin", int(margin))
         r._fullscreen(program)
 
     def draw(self, program) -> None:

@@ -42,7 +42,8 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 _MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
 _OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
     ("t_ramps", "t_pre_integrated", "t_shadow_penumbra", "t_sss_kernel", "t_sss_source", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
-     "t_shadow_atlas", "t_shadow_depth", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells"))}
+     "t_shadow_atlas", "t_shadow_depth", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells",
+     "t_half_light", "t_half_visibility", "t_half_geometry"))}
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
@@ -97,9 +98,12 @@ class _VisibilityTargets:
     coverage: object       # the ids resolved (> 0: covered), and its framebuffer
     coverage_texture: object
     cells: CoverageCells   # the screen cells the mesh covers
+    edge_cells: CoverageCells | None = None  # the same and those within a pixel of it (fxaa reaches that far)
 
     def release(self) -> None:
         self.cells.release()
+        if self.edge_cells is not None:
+            self.edge_cells.release()
         _release_framebuffers(views=(self.shaded,), owners=(self.visibility, self.coverage))
 
 
@@ -111,6 +115,21 @@ class _SeparableSssTargets:
 
     def release(self) -> None:
         _release_framebuffers(views=(self.shaded,), owners=tuple(f for f, _ in self.scattered))
+
+
+@dataclass
+class _HalfRateTargets:
+    """half-rate-diffuse: the diffuse light, the shadows and the surface they were shaded on, at half
+    resolution each way (ceil), over the cells the mesh covers there."""
+    fbo: object
+    light: object          # rgb the diffuse light, a 1 where shaded (f2)
+    visibility: object     # each light's sharp shadow (f1)
+    geometry: object       # xyz the geometric normal, a the distance to the eye (f4: depths compared)
+    cells: CoverageCells
+
+    def release(self) -> None:
+        self.cells.release()
+        _release_framebuffers(views=(), owners=(self.fbo,))
 
 
 @dataclass
@@ -126,9 +145,10 @@ class _Targets:
     forward: _ForwardTargets | None = None
     visibility: _VisibilityTargets | None = None
     separable_sss: _SeparableSssTargets | None = None
+    half_rate: _HalfRateTargets | None = None
 
     def release(self) -> None:
-        for group in (self.forward, self.visibility, self.separable_sss):
+        for group in (self.forward, self.visibility, self.separable_sss, self.half_rate):
             if group is not None:
                 group.release()
         _release_framebuffers(views=(), owners=(self.resolved, self.resolved_aux, *(f for f, _ in self.post),
@@ -145,6 +165,11 @@ def _release_framebuffers(views, owners) -> None:
             if attachment is not None:
                 attachment.release()
         fbo.release()
+
+
+def half_rate_size(size) -> tuple[int, int]:
+    """The half-rate-diffuse buffers' size for a frame of ``size``: half each way, rounded up."""
+    return (-(-int(size[0]) // 2), -(-int(size[1]) // 2))
 
 
 def encoded_background(params: Params, mode: str) -> tuple[float, float, float]:
@@ -414,6 +439,25 @@ class Renderer:
                                                         scattered[0][1]])
             targets.separable_sss = _SeparableSssTargets(shaded, tuple(scattered))
         return targets.separable_sss
+
+    def _fxaa_cells(self, targets: _Targets) -> CoverageCells:
+        """The cells the mesh covers, and those within a pixel of its coverage, found this frame."""
+        v = targets.visibility
+        if v.edge_cells is None:
+            v.edge_cells = CoverageCells(self, targets.size)
+        v.edge_cells.find(v.coverage_texture if self.samples > 0 else v.visibility_texture, margin=1)
+        return v.edge_cells
+
+    def _half_rate_targets(self, targets: _Targets) -> _HalfRateTargets:
+        if targets.half_rate is None:
+            ctx = self.ctx
+            size = half_rate_size(targets.size)
+            textures = [ctx.texture(size, 4, dtype=dtype) for dtype in ("f2", "f1", "f4")]
+            for texture in textures:
+                texture.filter = (ctx.NEAREST, ctx.NEAREST)
+            targets.half_rate = _HalfRateTargets(ctx.framebuffer(color_attachments=textures), *textures,
+                                                 CoverageCells(self, size))
+        return targets.half_rate
 
     def _release_targets(self) -> None:
         self._targets.release()
@@ -709,9 +753,16 @@ class Renderer:
         if separable_sss and not visibility:
             raise DermisError("separable-sss needs the visibility buffer (it shades the light to blur apart once "
                               "per pixel): not with forward shading or a mesh too large for its tables")
+        half_rate = params.enabled("half-rate-diffuse")
+        if half_rate and pipeline != "single-pass":
+            raise DermisError("half-rate-diffuse shades the diffuse on screen and the texture-space pipeline in UV "
+                              "space: use one (--disable half-rate-diffuse, or --pipeline single-pass)")
+        if half_rate and not visibility:
+            raise DermisError("half-rate-diffuse needs the visibility buffer (it shades the diffuse from its triangle "
+                              "ids): not with forward shading or a mesh too large for its tables")
         if visibility:
             hdr = self._shade_visibility_buffer(targets, defines | ({"SEPARABLE_SSS"} if separable_sss else set()),
-                                                cull, separable_sss)
+                                                cull, separable_sss, half_rate)
         else:
             hdr = self._shade_forward(targets, defines, cull, post_blur)
         if separable_sss:
@@ -735,7 +786,12 @@ class Renderer:
                     hdr = texture
 
         # --- PASS 5b (fxaa only): anti-aliasing of the resolved image, for a one-sample buffer
-        if params.enabled("fxaa") and not spec.data:
+        fxaa = params.enabled("fxaa") and not spec.data
+        # from a visibility buffer only the head's cells hold anything: fxaa and the output pass are drawn
+        # over them and the cells within a pixel of them (fxaa's reach; the flat background beyond is
+        # left as it is), instead of every pixel of the frame
+        fxaa_cells = self._fxaa_cells(targets) if fxaa and visibility and not post_blur else None
+        if fxaa:
             with self._pass("fxaa"):
                 if hdr is None:  # forward and multisampled: resolved first
                     ctx.copy_framebuffer(targets.resolved, targets.forward.msaa_views[0])
@@ -743,10 +799,14 @@ class Renderer:
                 fbo, texture = targets.post[1] if hdr is targets.post[0][1] else targets.post[0]
                 draw_into(fbo, (0, 0, *self.size))
                 hdr.use(location=_OWN_UNITS["t_hdr"])
-                self._fullscreen(self._program("fullscreen.vert", "post_fxaa.frag"))
+                if fxaa_cells is not None:
+                    fbo.clear(0.0, 0.0, 0.0, 0.0)
+                    fxaa_cells.draw(self._program("cells.vert", "post_fxaa.frag"))
+                else:
+                    self._fullscreen(self._program("fullscreen.vert", "post_fxaa.frag"))
                 hdr = texture
         # after a full-screen pass the whole frame holds the image: the output pass draws it all
-        whole_frame = post_blur or (params.enabled("fxaa") and not spec.data)
+        whole_frame = post_blur or (fxaa and fxaa_cells is None)
 
         # --- PASS 6: exposure and encoding, then the read back
         mode = "data" if spec.data else encoding
@@ -767,14 +827,15 @@ class Renderer:
             set_uniform(post, "u_encode", _ENCODE_MODE[mode])
             if over_cells:
                 out.clear(*encoded_background(params, mode), 0.0)
-                targets.visibility.cells.draw(post)
+                (fxaa_cells or targets.visibility.cells).draw(post)
             else:
                 self._fullscreen(post)
         return out, ("f1" if encoding == "srgb" else "f4")
 
-    def _shade_visibility_buffer(self, targets, defines, cull, separable_sss: bool = False):
-        """PASS 3a: triangle ids per sample; 3b: the screen cells they cover; 3c: the skin shader once
-        per pixel over those cells (shaders/visibility.glsl), resolved. Returns the HDR texture
+    def _shade_visibility_buffer(self, targets, defines, cull, separable_sss: bool = False, half_rate: bool = False):
+        """PASS 3a: triangle ids per sample; 3b: the screen cells they cover; (half-rate-diffuse: 3c',
+        the diffuse and shadows at half resolution over its own cells); 3c: the skin shader once per
+        pixel over those cells (shaders/visibility.glsl), resolved. Returns the HDR texture
         (premultiplied colour, alpha = coverage)."""
         ctx = self.ctx
         v = self._visibility_targets(targets)
@@ -784,23 +845,42 @@ class Renderer:
             ctx.enable_only(cull)
             self._mesh_vao(self._program("surface.vert", "visibility.frag")).render()
         multisampled = self.samples > 0
-        skin = self._program("cells.vert", "skin.frag",
-                             defines | {"VISIBILITY"} | ({"VISIBILITY_MS"} if multisampled else set()))
+        skin_defines = defines | {"VISIBILITY"} | ({"VISIBILITY_MS"} if multisampled else set())
+        skin = self._program("cells.vert", "skin.frag", skin_defines)
         with self._pass("cells"):
             ctx.enable_only(ctx.NOTHING)
             if multisampled:  # resolved, an id is > 0 where any sample shows a triangle
                 ctx.copy_framebuffer(v.coverage, v.visibility)
             v.cells.find(v.coverage_texture if multisampled else v.visibility_texture)
+        v.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
+        self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
+        self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
+        if half_rate:
+            with self._pass("shade-half-rate"):
+                self._shade_half_rate(targets, v, defines - {"SEPARABLE_SSS"}, multisampled)
+            skin = self._program("cells.vert", "skin.frag", skin_defines | {"DIFFUSE_UPSAMPLED"})
         shaded = self._separable_sss_targets(targets).shaded if separable_sss else v.shaded
         with self._pass("shade"):
             draw_into(shaded, (0, 0, *self.size))
             shaded.clear(0.0, 0.0, 0.0, 0.0)
-            v.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
-            self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
-            self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
             set_uniform(skin, "u_samples", max(self.samples, 1))
             v.cells.draw(skin)
         return targets.resolved_texture
+
+    def _shade_half_rate(self, targets, v: _VisibilityTargets, defines, multisampled: bool) -> None:
+        """half-rate-diffuse's pass: the diffuse light, the shadows and the surface they lie on, one
+        pixel of four, over the half-rate cells the mesh covers; bound for the full-rate shading."""
+        half = self._half_rate_targets(targets)
+        half.cells.find(v.coverage_texture if multisampled else v.visibility_texture, scale=2)
+        program = self._program("cells.vert", "skin.frag", defines | {"VISIBILITY", "DIFFUSE_HALF_RATE"}
+                                | ({"VISIBILITY_MS"} if multisampled else set()))
+        draw_into(half.fbo, (0, 0, *half.cells.size))
+        half.fbo.clear(0.0, 0.0, 0.0, 0.0)
+        set_uniform(program, "u_samples", max(self.samples, 1))
+        half.cells.draw(program)
+        for name, texture in (("t_half_light", half.light), ("t_half_visibility", half.visibility),
+                              ("t_half_geometry", half.geometry)):
+            texture.use(location=_OWN_UNITS[name])
 
     def _shade_forward(self, targets, defines, cull, post_blur):
         """PASS 3: the skin shader on every fragment drawn, into the multisampled target; 4: resolve
@@ -833,8 +913,10 @@ class Renderer:
         shader edit; parameter, light and view changes are noticed without this."""
         self._packs.release()
         self._shadows_key = None
-        for cells in (getattr(getattr(self._targets, "visibility", None), "cells", None),
-                      getattr(self._texture_space, "cells", None)):
+        visibility = getattr(self._targets, "visibility", None)
+        half_rate = getattr(self._targets, "half_rate", None)
+        for cells in (getattr(visibility, "cells", None), getattr(visibility, "edge_cells", None),
+                      getattr(half_rate, "cells", None), getattr(self._texture_space, "cells", None)):
             if cells is not None:
                 cells.forget_programs()  # their vertex arrays belong to programs about to be dropped
 

@@ -4,6 +4,7 @@
 uniform sampler2D t_coverage;   // > 0 where covered (the channel read: u_channel)
 uniform int u_cell;             // cell side in texels
 uniform int u_channel;          // 0: r, 3: a
+uniform int u_margin;           // texels around the cell that count too (a pass reaching its neighbours)
 
 layout(location = 0) out vec4 out_cell;
 
@@ -11,9 +12,9 @@ void main() {
     ivec2 origin = ivec2(gl_FragCoord.xy) * u_cell;
     ivec2 size = textureSize(t_coverage, 0);
     float any_covered = 0.0;
-    for (int y = 0; y < u_cell; ++y) {
-        for (int x = 0; x < u_cell; ++x) {
-            ivec2 p = min(origin + ivec2(x, y), size - 1);   // the last cells overhang the target
+    for (int y = -u_margin; y < u_cell + u_margin; ++y) {
+        for (int x = -u_margin; x < u_cell + u_margin; ++x) {
+            ivec2 p = clamp(origin + ivec2(x, y), ivec2(0), size - 1);   // the last cells overhang the target
             any_covered = max(any_covered, texelFetch(t_coverage, p, 0)[u_channel]);
         }
     }

@@ -45,6 +45,17 @@ layout(location = 1) out vec4 out_aux;
 layout(location = 2) out vec4 out_scattered;
 vec3 g_scattered = vec3(0.0);
 #endif
+#ifdef DIFFUSE_HALF_RATE
+// half-rate-diffuse, its half-rate pass: the diffuse light here, each light's shadow in aux, and in a
+// third target what the upsampling compares (the geometric normal, the distance to the eye)
+layout(location = 2) out vec4 out_geometry;
+#endif
+#ifdef DIFFUSE_UPSAMPLED
+// half-rate-diffuse, the full-rate pass: the diffuse light and the shadows upsampled from the half-rate
+// pass (visibility.glsl), in place of shading them here
+vec3 g_half_light = vec3(0.0);
+vec4 g_half_visibility = vec4(1.0);
+#endif
 
 // The shadow-map coordinate of a point for map `slot`, whose light lies toward L.
 vec3 shadow_coordinate(int slot, vec3 world_pos, vec3 N_geom, vec3 L) {
@@ -108,7 +119,12 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     // blurred normal: that luminance drives Eq. 1, the detail strength and Eq. 2
     float visibility[MAX_LIGHTS] = float[MAX_LIGHTS](1.0, 1.0, 1.0, 1.0);
     vec3 diffuse_visibility[MAX_LIGHTS] = vec3[MAX_LIGHTS](vec3(1.0), vec3(1.0), vec3(1.0), vec3(1.0));
-#ifdef TECH_SHADOWS
+#if defined(DIFFUSE_UPSAMPLED)
+    for (int i = 0; i < MAX_LIGHTS; ++i) {   // the specular's sharp shadows, from the half-rate pass
+        visibility[i] = g_half_visibility[i];
+        diffuse_visibility[i] = vec3(visibility[i]);
+    }
+#elif defined(TECH_SHADOWS)
     for (int slot = 0; slot < shadow_count(); ++slot) {   // once per map, not per light and map
         vec3 E;
         int i = shadow_light(slot);
@@ -260,6 +276,15 @@ void shade_skin(SurfacePoint s, out vec4 out_color, out vec4 out_aux) {
     // averages the lit texels of the bilinear footprint only
     vec4 ts_light = SAMPLE_MAP(t_ts_light, uv);
     light = ts_light.rgb / max(ts_light.a, 1e-4);
+#endif
+#ifdef DIFFUSE_HALF_RATE
+    out_color = vec4(light, 1.0);
+    out_aux = vec4(visibility[0], visibility[1], visibility[2], visibility[3]);
+    out_geometry = vec4(N_geom, length(v_world_pos - u_camera_pos.xyz));
+    return;
+#endif
+#ifdef DIFFUSE_UPSAMPLED
+    light = g_half_light;
 #endif
     vec3 diffuse = albedo * light;
 

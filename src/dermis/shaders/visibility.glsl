@@ -69,6 +69,69 @@ float visibility_id(ivec2 p, int i) {
 #endif
 }
 
+#ifdef DIFFUSE_UPSAMPLED
+#include "upsample_bilateral.glsl"
+uniform sampler2D t_half_light;        // rgb: the half-rate diffuse light, a: 1 where a surface was shaded
+uniform sampler2D t_half_visibility;   // each light's sharp shadow there
+uniform sampler2D t_half_geometry;     // xyz: its geometric normal, a: its distance to the eye
+
+// The half-rate light and shadows at full-rate pixel `frag` of surface `s` (g_half_*, skin.frag).
+void upsample_half_rate(vec2 frag, SurfacePoint s) {
+    vec3 n = normalize(s.normal);
+    if (!s.front_facing) n = -n;
+    vec3 ray = s.world_pos - u_camera_pos.xyz;
+    float distance = length(ray);
+    vec3 view = ray / distance;
+    float tolerance = bilateral_tolerance(distance, dot(s.world_pos_dx, view), dot(s.world_pos_dy, view));
+    // half-rate sample (i, j) lies at the centre of full-rate pixels 2i..2i+1, 2j..2j+1
+    vec2 t = (frag - 1.0) * 0.5;
+    ivec2 base = ivec2(floor(t));
+    vec2 f = t - vec2(base);
+    ivec2 last = textureSize(t_half_light, 0) - 1;
+    ivec2 taps[4] = ivec2[4](base, base + ivec2(1, 0), base + ivec2(0, 1), base + ivec2(1, 1));
+    vec4 light[4], shadow[4], distances, agreement, covered;
+    for (int k = 0; k < 4; ++k) {
+        ivec2 q = clamp(taps[k], ivec2(0), last);
+        light[k] = texelFetch(t_half_light, q, 0);
+        shadow[k] = texelFetch(t_half_visibility, q, 0);
+        vec4 geometry = texelFetch(t_half_geometry, q, 0);
+        distances[k] = geometry.a;
+        agreement[k] = dot(geometry.xyz, n);
+        covered[k] = light[k].a;
+    }
+    vec4 w = joint_bilateral_weights(f, distances, agreement, covered, distance, tolerance);
+    g_half_light = light[0].rgb * w.x + light[1].rgb * w.y + light[2].rgb * w.z + light[3].rgb * w.w;
+    g_half_visibility = shadow[0] * w.x + shadow[1] * w.y + shadow[2] * w.z + shadow[3] * w.w;
+}
+#endif
+
+#ifdef DIFFUSE_HALF_RATE
+// The half-rate pass: half-rate pixel (i, j) shades, at the centre of full-rate pixels 2i..2i+1,
+// 2j..2j+1, the first triangle any of their samples shows (left to right, bottom to top).
+void main() {
+    ivec2 block = ivec2(gl_FragCoord.xy);
+#ifdef VISIBILITY_MS
+    ivec2 size = textureSize(t_visibility_ms);
+#else
+    ivec2 size = textureSize(t_visibility, 0);
+#endif
+    float id = 0.0;
+    for (int k = 0; k < 4; ++k) {
+        ivec2 p = min(block * 2 + ivec2(k & 1, k >> 1), size - 1);
+        for (int i = 0; i < u_samples; ++i) id = id == 0.0 ? visibility_id(p, i) : id;
+    }
+    if (id == 0.0) {
+        out_color = out_aux = out_geometry = vec4(0.0);
+        return;
+    }
+    SurfacePoint s = reconstruct_surface_point(int(id) - 1, vec2(block * 2 + 1), vec2(size));
+    // a half-rate sample spans two full-rate pixels each way: its filter footprint does too
+    s.world_pos_dx *= 2.0; s.world_pos_dy *= 2.0;
+    s.uv_dx *= 2.0; s.uv_dy *= 2.0;
+    s.normal_dx *= 2.0; s.normal_dy *= 2.0;
+    shade_skin(s, out_color, out_aux);
+}
+#else
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
 #ifdef VISIBILITY_MS
@@ -91,6 +154,9 @@ void main() {
     }
     vec4 c, x;
     SurfacePoint surface = reconstruct_surface_point(max(int(id) - 1, 0), gl_FragCoord.xy, size);
+#ifdef DIFFUSE_UPSAMPLED
+    upsample_half_rate(gl_FragCoord.xy, surface);
+#endif
     shade_skin(surface, c, x);
     float weight = covered / float(u_samples);
     out_color = c * weight;
@@ -99,3 +165,4 @@ void main() {
     out_scattered = vec4(g_scattered * weight, covered > 0.0 ? length(surface.world_pos - u_camera_pos.xyz) : 0.0);
 #endif
 }
+#endif
