@@ -57,6 +57,7 @@ def fresh(viewer):
     viewer.set_pipeline("single-pass")
     viewer.set_layer("final")
     viewer.reset_lights()
+    viewer.set_target_fps(24.0)
     viewer.show_ui = True
     viewer.frame()
     viewer.frame()  # a second frame: the panel's rects settle
@@ -182,6 +183,85 @@ def test_orbit_drag_changes_the_image_and_idle_frames_do_not_render(fresh):
     yaw = fresh.orbit.yaw
     drag(fresh, (200, 700 if SIZE[1] > 700 else SIZE[1] - 5), (60, 0))
     assert fresh.orbit.yaw == yaw
+
+
+def test_a_drag_renders_at_the_learned_reduced_size_and_the_full_one_after(fresh):
+    full = fresh.image.shape[:2]
+    fresh.adaptive.scale = 0.5  # as if learned from slow frames
+    x, y = IMAGE_XY
+    fresh.mouse_position_event(x, y, 0, 0)
+    fresh.frame()
+    fresh.mouse_press_event(x, y, fresh.window.mouse.left)
+    for i in range(3):  # the scale moves a step a frame at most from what it learns: below full here
+        fresh.mouse_drag_event(x + 10 * (i + 1), y, 10, 0)
+        w, h = fresh.adaptive.size(SIZE, True)
+        assert w < SIZE[0] and h < SIZE[1]
+        fresh.frame()
+        assert fresh.image.shape[:2] == (h, w) and fresh.reduced
+    assert ("status", "reduced") in fresh.panel.drawn, "the panel shows the reduced resolution"
+    fresh.mouse_release_event(x + 30, y, fresh.window.mouse.left)
+    fresh.frame()  # the drag ended: this frame renders the full image
+    assert fresh.image.shape[:2] == full and not fresh.reduced
+    renders = fresh.renders
+    fresh.frame()
+    assert fresh.renders == renders, "at rest, nothing renders again"
+    # the window shows the reduced image scaled up to fill it, the head where the full image has it
+    def head_columns(image):
+        cols = np.nonzero((np.abs(image[..., :3].astype(int) - image[2, 2, :3].astype(int)).max(axis=2) > 20).any(axis=0))[0]
+        return cols.min() / image.shape[1], cols.max() / image.shape[1]
+
+    fresh.show_ui = False
+    fresh.frame()
+    at_rest = head_columns(fresh.window_pixels())
+    fresh.adaptive.scale = 0.5
+    fresh.mouse_press_event(x, y, fresh.window.mouse.left)
+    fresh.mouse_drag_event(x + 1, y, 1, 0)
+    fresh.frame()
+    moving = head_columns(fresh.window_pixels())
+    fresh.mouse_release_event(x + 1, y, fresh.window.mouse.left)
+    assert fresh.reduced
+    np.testing.assert_allclose(moving, at_rest, atol=0.03)
+
+
+def test_a_drag_at_full_resolution_when_adaptive_is_off(fresh):
+    fresh.set_target_fps(0.0)
+    fresh.adaptive.scale = 0.5
+    full = fresh.image.shape[:2]
+    drag(fresh, IMAGE_XY, (30, 0))
+    assert fresh.image.shape[:2] == full
+    x, y = IMAGE_XY
+    fresh.mouse_press_event(x, y, fresh.window.mouse.left)
+    fresh.mouse_drag_event(x + 10, y, 10, 0)
+    fresh.frame()
+    fresh.mouse_release_event(x + 10, y, fresh.window.mouse.left)
+    assert fresh.image.shape[:2] == full and not fresh.reduced
+
+
+def test_adaptive_resolution_learns_a_scale_that_holds_the_frame_rate():
+    from dermis.viewer.adaptive import SCALE_STEPS, AdaptiveResolution
+
+    # a frame whose render costs 10 ms fixed plus 90 ms at full size, with 10 ms of panel and display
+    def render_ms(scale):
+        return 10.0 + 90.0 * scale * scale
+
+    adaptive = AdaptiveResolution(target_fps=25.0)  # 40 ms a frame: the render may take 30
+    for _ in range(12):
+        ms = render_ms(adaptive.scale)
+        adaptive.record(True, ms + 10.0, ms)
+    fitting = max(s for s in SCALE_STEPS if render_ms(s) <= 30.0)
+    assert adaptive.scale == fitting, (adaptive.scale, fitting)
+    assert adaptive.size((1280, 720), True) == (round(1280 * fitting), round(720 * fitting))
+    assert adaptive.size((1280, 720), False) == (1280, 720)
+    # frames become cheap (a smaller head): the scale climbs back a step at a time
+    steps = []
+    for _ in range(16):
+        adaptive.record(True, 12.0, 2.0)
+        steps.append(adaptive.scale)
+    assert steps[-1] == 1.0 and all(b - a <= 0.125 + 1e-9 for a, b in zip([fitting] + steps, steps))
+    # frames drawn at rest teach nothing
+    before = list(adaptive.seen)
+    adaptive.record(False, 500.0, 490.0)
+    assert list(adaptive.seen) == before
 
 
 def test_zoom_pan_views_and_reset(fresh):

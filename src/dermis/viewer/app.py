@@ -31,6 +31,7 @@ from ..render import shader_source
 from ..render.renderer import Renderer, check_pipeline, check_ts_size
 from ..scene.camera import frame_box
 from ..scene.lights import LIGHT_RIGS
+from .adaptive import AdaptiveResolution
 from .camera import VIEW_ORDER, Orbit, drag_light, light_angles, light_vector
 from .hot_reload import ShaderWatcher, drop_programs
 from .panel import Panel
@@ -195,6 +196,7 @@ class Viewer:
         self.dirty = True
         self.renders = 0
         self.render_ms = 0.0
+        self.frame_ms = 0.0
         self.timings: dict[str, float] = {}
         self.fps = 0.0
         self.error: str | None = None  # the last render's failure (a GLSL compile error, ...), shown in the panel
@@ -210,6 +212,9 @@ class Viewer:
         self._mouse_at_frame = self._mouse  # where the pointer was when the last frame was drawn
         self._pending_shots: list[tuple[Path, bool]] = []
         self._shot_count = 0
+        # while something is dragged, a reduced resolution that holds a frame rate; full at rest
+        self.adaptive = AdaptiveResolution()
+        self.reduced = False  # the image shown was rendered below the window's size
 
         self._display = _Display(self.ctx)
         self._imgui_context = imgui.create_context()
@@ -297,6 +302,13 @@ class Viewer:
         if layer_spec(self.layer).texture_space and name != "texture-space":
             self.layer = "final"
         self.changed()
+
+    def set_target_fps(self, fps: float) -> None:
+        """The frame rate held while dragging by rendering smaller (0: always full resolution)."""
+        from .adaptive import MAX_TARGET_FPS
+
+        self.adaptive.target_fps = min(MAX_TARGET_FPS, max(0.0, float(fps)))
+        self.adaptive.scale = 1.0  # learned again at the new rate
 
     def set_ts_size(self, size: int | None) -> None:
         self.ts_size = check_ts_size(size) if size else None
@@ -495,16 +507,23 @@ class Viewer:
         self.changed()
 
     # --- the frame -------------------------------------------------------------------------------
-    def render_scene(self) -> None:
-        """Render with the renderer (the one of ``dermis render``) and show the image; keep the last good one on failure."""
+    @property
+    def moving(self) -> bool:
+        """The view, the key light or one of the panel's controls is being dragged now."""
+        return self._drag is not None or (self.show_ui and self.panel.active)
+
+    def render_scene(self, moving: bool = False) -> None:
+        """Render with the renderer (the one of ``dermis render``) and show the image; keep the last good one
+        on failure. ``moving``: at the reduced resolution that holds the target frame rate."""
         renderer = self.renderer
         renderer.scene.camera = self.orbit.spec(self._camera_base)
         self.ctx.enable_only(moderngl.NOTHING)
         self.ctx.scissor = None
         start = time.perf_counter()
         try:
+            size = self.adaptive.size(self._buffer_size(), moving)
             image = renderer.render(self.params, layer=self.layer, pipeline=self.pipeline, ts_size=self.ts_size,
-                                    encoding="srgb", size=self._buffer_size())
+                                    encoding="srgb", size=size)
         except Exception as exc:  # a GLSL compile error above all: the viewer keeps running and shows it
             message = getattr(exc, "log", "") or str(exc).strip() or type(exc).__name__
             if message != self.error:
@@ -513,6 +532,7 @@ class Viewer:
         else:
             self.error = None
             self.image = image
+            self.reduced = size != self._buffer_size()
             self._display.upload(image)
             self.timings = dict(renderer.last_timings)
             self.renders += 1
@@ -523,6 +543,7 @@ class Viewer:
         """One frame: re-render if anything changed, draw the image and the panel, swap."""
         now = time.perf_counter()
         dt = max(now - self._last_frame, 1e-4)
+        self.frame_ms = dt * 1000.0  # the last frame's whole time: render, panel, display, swap
         self._last_frame = now
         self._frame_times.append(now)
         if len(self._frame_times) > 1:
@@ -530,8 +551,12 @@ class Viewer:
             self.fps = (len(self._frame_times) - 1) / span if span > 0 else 0.0
         if self.watcher.poll():
             self.reload_shaders()
+        moving = self.moving
+        if self.reduced and not moving:
+            self.dirty = True  # the drag ended: the image again at full resolution
         if self.dirty:
-            self.render_scene()
+            self.render_scene(moving)
+            self.adaptive.record(moving, self.frame_ms, self.render_ms)
 
         window, ctx = self.window, self.ctx
         window.use()

@@ -15,6 +15,7 @@ from imgui_bundle import imgui
 
 from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, SHADINGS, TECHNIQUES, Parameter
 from ..render.texture_space import MAX_TS_SIZE, MIN_TS_SIZE
+from .adaptive import MAX_TARGET_FPS
 from .camera import VIEW_ORDER
 
 PANEL_WIDTH = 430
@@ -80,6 +81,7 @@ class Panel:
         self.drawn: dict[tuple[str, str], tuple[float, float, float, float]] = {}
         self.combo_items: dict[str, tuple[str, ...]] = {}
         self.rect = (0.0, 0.0, 0.0, 0.0)
+        self.active = False  # one of its controls was being dragged or held in the last frame
 
     # --- helpers -----------------------------------------------------------------------------
     def _record(self, kind: str, name: str, frame_width: float | None = None) -> None:
@@ -120,12 +122,17 @@ class Panel:
         self._techniques()
         self._scene()
         imgui.pop_item_width()
+        self.active = imgui.is_any_item_active()
         imgui.end()
 
     def _status(self) -> None:
         v = self.viewer
         w, h = v.renderer.size
         imgui.text(f"{v.fps:5.1f} fps   render {v.render_ms:7.1f} ms   {w}x{h}   renders {v.renders}")
+        if v.reduced:
+            imgui.same_line()
+            imgui.text_colored(YELLOW, f"{100 * v.image.shape[1] / v.window.buffer_size[0]:.0f} % while moving")
+            self._record("status", "reduced")
         if v.timings:
             imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(GREY, "passes (ms): " + "   ".join(f"{name} {ms:.1f}" for name, ms in v.timings.items()))
@@ -168,6 +175,14 @@ class Panel:
             imgui.set_tooltip("texture-space lighting resolution (texture-space pipeline); auto: from the head's size on screen")
         if ts is not None:
             v.set_ts_size(None if ts == "auto" else int(ts))
+        frame_width = imgui.calc_item_width()
+        changed, fps = imgui.slider_float("moving fps", float(v.adaptive.target_fps), 0.0, MAX_TARGET_FPS, "%.0f")
+        self._record("adaptive", "target_fps", frame_width)
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("while the view, the light or a slider is dragged, render at a reduced resolution "
+                              "that holds this frame rate, and at full resolution when it stops; 0: always full")
+        if changed:
+            v.set_target_fps(fps)
         if imgui.button("screenshot (P)"):
             v.request_screenshot()
         imgui.same_line()
