@@ -67,3 +67,15 @@ def test_presets_name_real_parameters_and_rigs():
         params.apply_preset(preset.name)  # raises on an unknown name or an out-of-range value
         for name, value in preset.values.items():
             assert params[name] == value
+
+
+def test_every_parameter_and_technique_has_a_section_in_the_tables_order():
+    from dermis.params import PARAMETERS, SECTION_NAMES, TECHNIQUES
+
+    for table in (PARAMETERS, TECHNIQUES):
+        sections = [entry.section for entry in table]
+        assert all(s in SECTION_NAMES for s in sections)
+        # contiguous and in SECTIONS' order: the panel, `dermis info` and the docs list them alike
+        order = [SECTION_NAMES.index(s) for s in sections]
+        assert order == sorted(order)
+    assert {p.section for p in PARAMETERS} | {t.section for t in TECHNIQUES} == set(SECTION_NAMES)

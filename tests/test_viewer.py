@@ -128,6 +128,52 @@ def test_panel_lists_exactly_the_parameter_table(fresh):
         assert f'"{name}"' not in source, name
 
 
+def test_controls_are_grouped_under_the_tables_sections(fresh):
+    from dermis.params import SECTIONS
+
+    drawn = fresh.panel.drawn
+    headers = [n for k, n in drawn if k == "section"]
+    assert headers == [section.name for section in SECTIONS]
+    tops = [drawn[("section", name)][1] for name in headers] + [float("inf")]
+    for entry, kind in [(p, "color" if p.kind == "color" else "slider") for p in PARAMETERS] + \
+            [(t, "technique") for t in TECHNIQUES]:
+        k = headers.index(entry.section)
+        assert tops[k] < drawn[(kind, entry.name)][1] < tops[k + 1], (entry.name, entry.section)
+    # a section's header folds it: its controls are no longer drawn
+    click(fresh, ("section", "specular"), fx=0.1)
+    assert ("slider", "specular_power") not in fresh.panel.drawn and ("slider", "rim_power") in fresh.panel.drawn
+    click(fresh, ("section", "specular"), fx=0.1)
+    assert ("slider", "specular_power") in fresh.panel.drawn
+
+
+def test_the_filter_searches_names_and_docs_across_sections(fresh):
+    fresh.panel.filter_text = "beads"  # in sweat_contrast's and sweat_power's docs, not their names
+    fresh.frame()
+    names = {n for k, n in fresh.panel.drawn if k in ("slider", "color", "technique")}
+    assert {"sweat_contrast", "sweat_power"} <= names and "exposure" not in names and "ramp" not in names
+    assert [n for k, n in fresh.panel.drawn if k == "section"] == ["specular"]
+    fresh.panel.filter_text = "ramp"
+    fresh.frame()
+    names = {n for k, n in fresh.panel.drawn if k in ("slider", "technique")}
+    assert {"ramp_strength", "ramp_outdoor", "ramp"} <= names
+    fresh.panel.filter_text = ""
+    fresh.frame()
+
+
+def test_right_click_resets_a_technique_to_its_default(fresh):
+    fresh.set_technique("rim", False)
+    fresh.frame()
+    x0, y0, x1, y1 = scroll_into_view(fresh, ("technique", "rim"))
+    x, y = x0 + 5, (y0 + y1) / 2
+    fresh.mouse_position_event(x, y, 0, 0)
+    fresh.frame()
+    fresh.mouse_press_event(x, y, fresh.window.mouse.right)
+    fresh.frame()
+    fresh.mouse_release_event(x, y, fresh.window.mouse.right)
+    fresh.frame()
+    assert fresh.params.enabled("rim") is True
+
+
 def test_the_look_buttons_switch_between_the_paper_and_the_physical_look(fresh):
     from dermis.params import SHADING_NAMES
 

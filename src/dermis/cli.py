@@ -19,7 +19,7 @@ from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapO
 from .cli_profile import profile
 from .cli_reference import compare, reference
 from .cli_view import view
-from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, SHADINGS, TECHNIQUES
+from .params import LAYERS, PARAMETERS, PIPELINES, PRESETS, SECTIONS, SHADINGS, TECHNIQUES
 
 app = typer.Typer(
     cls=OneLineUsageErrors,
@@ -85,10 +85,13 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
 
     data = {
         "parameters": [
-            {"name": p.name, "default": p.default, "min": p.min, "max": p.max, "units": p.units, "doc": p.doc, "kind": p.kind}
+            {"name": p.name, "default": p.default, "min": p.min, "max": p.max, "units": p.units, "doc": p.doc, "kind": p.kind,
+             "section": p.section}
             for p in PARAMETERS
         ],
-        "techniques": [{"name": t.name, "default": t.default, "doc": t.doc, "maps": list(t.maps)} for t in TECHNIQUES],
+        "techniques": [{"name": t.name, "default": t.default, "doc": t.doc, "maps": list(t.maps), "section": t.section}
+                       for t in TECHNIQUES],
+        "sections": [{"name": s.name, "title": s.title} for s in SECTIONS],
         "layers": [{"name": layer.name, "doc": layer.doc} for layer in LAYERS],
         "pipelines": list(PIPELINES),
         "presets": [{"name": p.name, "rig": p.rig, "doc": p.doc, "values": p.values} for p in PRESETS],
@@ -103,8 +106,8 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
     from rich.table import Table
 
     for title, rows, columns in (
-        ("parameters", data["parameters"], ("name", "default", "min", "max", "units", "doc")),
-        ("techniques", data["techniques"], ("name", "default", "maps", "doc")),
+        ("parameters", data["parameters"], ("name", "section", "default", "min", "max", "units", "doc")),
+        ("techniques", data["techniques"], ("name", "section", "default", "maps", "doc")),
         ("layers", data["layers"], ("name", "doc")),
         ("presets", data["presets"], ("name", "doc")),
         ("shadings", data["shadings"], ("name", "doc")),

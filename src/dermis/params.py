@@ -8,7 +8,7 @@ Every other place derives from here: the GLSL uniform block (render.uniforms),
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 from .errors import DermisError, short_repr
@@ -28,6 +28,7 @@ class Parameter:
     units: str
     doc: str
     kind: str = "float"  # "float" or "color" (linear RGB, each channel in [min, max])
+    section: str = ""  # a SECTIONS name: where the viewer's panel and the docs group it (set by _in below)
 
     @property
     def glsl_type(self) -> str:
@@ -41,6 +42,7 @@ class Technique:
     doc: str
     maps: tuple[str, ...] = ()  # map kinds it reads; without them it gets their neutral value
     derived: bool = False  # True: a lacking map is derived in the shader instead (still works)
+    section: str = ""  # a SECTIONS name (set by _in below)
 
     @property
     def define(self) -> str:
@@ -59,121 +61,178 @@ class Layer:
         return LAYER_NAMES.index(self.name)
 
 
+@dataclass(frozen=True)
+class Section:
+    """A group of parameters and techniques: the paper's sections, and what lies beyond the paper."""
+
+    name: str
+    title: str
+
+
+SECTIONS: tuple[Section, ...] = (
+    Section("output", "Output"),
+    Section("detail", "§2 Geometric detail"),
+    Section("illumination", "§3 Maps, illumination, occlusion and shadows"),
+    Section("specular", "§4 Specular and perspiration"),
+    Section("scattering", "§5 Scattering, translucency and rim light"),
+    Section("process", "§6 Rendering process"),
+    Section("physical", "Physical skin (beyond the paper)"),
+    Section("diffusion", "Diffusion passes (beyond the paper)"),
+)
+SECTION_NAMES = tuple(s.name for s in SECTIONS)
+
+
+def _in(section: str, *entries):
+    """The table's entries of one section, each told its section."""
+    assert section in SECTION_NAMES, section
+    return tuple(replace(entry, section=section) for entry in entries)
+
+
 PARAMETERS: tuple[Parameter, ...] = (
     # output
-    Parameter("exposure", 0.0, -10.0, 10.0, "EV", "camera exposure in stops; the image is scaled by 2^exposure"),
-    Parameter("background", (0.02, 0.021, 0.024), 0.0, 1.0, "", "linear colour behind the head", kind="color"),
+    *_in("output",
+        Parameter("exposure", 0.0, -10.0, 10.0, "EV", "camera exposure in stops; the image is scaled by 2^exposure"),
+        Parameter("background", (0.02, 0.021, 0.024), 0.0, 1.0, "", "linear colour behind the head", kind="color"),
+    ),
     # §2 geometric detail
-    Parameter("normal_strength", 1.0, 0.0, 4.0, "", "tilt of the detail normal map (0 flat, 1 as baked), §2"),
-    Parameter("detail_shadow", 0.6, 0.0, 1.0, "", "normal-map detail kept in shadow (§4: details are weaker in shadow)"),
-    Parameter("detail_highlight", 1.5, 1.0, 3.0, "", "normal-map detail in highlights (§4: stronger in highlights)"),
-    Parameter("bump_strength", 12.0, 0.0, 128.0, "", "slope per height step of one texel: how deep the bump map's pores read, §2"),
-    Parameter("parallax_scale", 0.012, 0.0, 0.08, "UV", "parallax offset per unit height, with offset limiting [Welsh 2004]"),
+    *_in("detail",
+        Parameter("normal_strength", 1.0, 0.0, 4.0, "", "tilt of the detail normal map (0 flat, 1 as baked), §2"),
+        Parameter("detail_shadow", 0.6, 0.0, 1.0, "", "normal-map detail kept in shadow (§4: details are weaker in shadow)"),
+        Parameter("detail_highlight", 1.5, 1.0, 3.0, "", "normal-map detail in highlights (§4: stronger in highlights)"),
+        Parameter("bump_strength", 12.0, 0.0, 128.0, "", "slope per height step of one texel: how deep the bump map's pores read, §2"),
+        Parameter("parallax_scale", 0.012, 0.0, 0.08, "UV", "parallax offset per unit height, with offset limiting [Welsh 2004]"),
+    ),
     # §3.1 fundamental maps
-    Parameter("diffuse_map_strength", 0.3, 0.0, 1.0, "", "how much the diffuse (roughness) map scales diffuse light around its mid-grey, §3.1"),
-    # §3.2 illumination
-    Parameter("ambient", 0.03, 0.0, 2.0, "", "flat ambient light (a fraction of the colour map) when env-diffuse is off"),
-    Parameter("ramp_strength", 1.0, 0.0, 1.0, "", "blend from plain Lambert (0) to the colour gradient (1), §3.2"),
-    Parameter("ramp_outdoor", 0.0, 0.0, 1.0, "", "which gradient: indoor three-point (0) to soft outdoor (1), §3.2"),
-    Parameter("backscatter_strength", 1.0, 0.0, 1.0, "", "weight of Eq. 1's luminance blend toward the blurred normal and saturated colour"),
-    Parameter("oren_nayar_sigma", 0.35, 0.0, 1.5, "rad", "Oren-Nayar surface roughness at a roughness-map value of 1 [Oren & Nayar 1994]"),
-    Parameter("env_diffuse_intensity", 0.35, 0.0, 4.0, "", "diffuse environment cube light, §3.2 [Dietrich 2002]"),
-    Parameter("env_contrast", 0.8, 0.0, 2.0, "", "contrast of the diffuse cube around its mean (1 unchanged), §3.2"),
-    Parameter("env_saturation", 0.9, 0.0, 2.0, "", "saturation of the diffuse cube (1 unchanged), §3.2"),
-    # §3.3 occlusion and shadows
-    Parameter("ao_strength", 1.0, 0.0, 1.0, "", "how much the ambient-occlusion map darkens indirect light, §3.3"),
-    Parameter("shadow_strength", 1.0, 0.0, 1.0, "", "how dark the shadow-mapped areas get, §3.3"),
-    Parameter("shadow_bias", 1.5, 0.0, 20.0, "texel", "normal-offset bias in shadow-map texels (against acne)"),
-    Parameter("shadow_softness", 1.5, 0.0, 6.0, "texel",
-              "PCF filter radius in shadow-map texels (texture space lights with one tap: its blur softens)"),
+    *_in("illumination",
+        Parameter("diffuse_map_strength", 0.3, 0.0, 1.0, "", "how much the diffuse (roughness) map scales diffuse light around its mid-grey, §3.1"),
+        # §3.2 illumination
+        Parameter("ambient", 0.03, 0.0, 2.0, "", "flat ambient light (a fraction of the colour map) when env-diffuse is off"),
+        Parameter("ramp_strength", 1.0, 0.0, 1.0, "", "blend from plain Lambert (0) to the colour gradient (1), §3.2"),
+        Parameter("ramp_outdoor", 0.0, 0.0, 1.0, "", "which gradient: indoor three-point (0) to soft outdoor (1), §3.2"),
+        Parameter("backscatter_strength", 1.0, 0.0, 1.0, "", "weight of Eq. 1's luminance blend toward the blurred normal and saturated colour"),
+        Parameter("oren_nayar_sigma", 0.35, 0.0, 1.5, "rad", "Oren-Nayar surface roughness at a roughness-map value of 1 [Oren & Nayar 1994]"),
+        Parameter("env_diffuse_intensity", 0.35, 0.0, 4.0, "", "diffuse environment cube light, §3.2 [Dietrich 2002]"),
+        Parameter("env_contrast", 0.8, 0.0, 2.0, "", "contrast of the diffuse cube around its mean (1 unchanged), §3.2"),
+        Parameter("env_saturation", 0.9, 0.0, 2.0, "", "saturation of the diffuse cube (1 unchanged), §3.2"),
+        # §3.3 occlusion and shadows
+        Parameter("ao_strength", 1.0, 0.0, 1.0, "", "how much the ambient-occlusion map darkens indirect light, §3.3"),
+        Parameter("shadow_strength", 1.0, 0.0, 1.0, "", "how dark the shadow-mapped areas get, §3.3"),
+        Parameter("shadow_bias", 1.5, 0.0, 20.0, "texel", "normal-offset bias in shadow-map texels (against acne)"),
+        Parameter("shadow_softness", 1.5, 0.0, 6.0, "texel",
+                  "PCF filter radius in shadow-map texels (texture space lights with one tap: its blur softens)"),
+    ),
     # §4 specular
-    Parameter("specular_intensity", 0.2, 0.0, 4.0, "", "Blinn-Phong specular scale, times the oiliness map, §4"),
-    Parameter("specular_power", 36.0, 1.0, 512.0, "", "Blinn-Phong exponent (shininess), §3.2/§4"),
-    Parameter("specular_tint", (0.92, 0.96, 1.0), 0.0, 1.0, "", "the oil's subtle blue/white tint, §4", kind="color"),
-    Parameter("sweat", 0.0, 0.0, 1.0, "", "the character's sweat factor: how much of the noise map forms beads, §4"),
-    Parameter("sweat_contrast", 8.0, 1.0, 32.0, "", "contrast that turns the noise map into sparkling beads, §4"),
-    Parameter("sweat_power", 220.0, 1.0, 1024.0, "", "shininess of the sweat beads, §4"),
-    Parameter("sweat_intensity", 1.5, 0.0, 8.0, "", "specular scale of the sweat beads, §4"),
-    Parameter("env_specular_intensity", 0.15, 0.0, 4.0, "", "blurred cube-map reflections, times oiliness, §4"),
-    Parameter("env_specular_contrast", 0.5, 0.0, 2.0, "", "contrast of the reflection cube (§4: lowered), 1 unchanged"),
-    Parameter("env_specular_blur", 3.0, 0.0, 8.0, "mip", "mip level of the reflection cube: how blurred reflections are, §4"),
+    *_in("specular",
+        Parameter("specular_intensity", 0.2, 0.0, 4.0, "", "Blinn-Phong specular scale, times the oiliness map, §4"),
+        Parameter("specular_power", 36.0, 1.0, 512.0, "", "Blinn-Phong exponent (shininess), §3.2/§4"),
+        Parameter("specular_tint", (0.92, 0.96, 1.0), 0.0, 1.0, "", "the oil's subtle blue/white tint, §4", kind="color"),
+        Parameter("sweat", 0.0, 0.0, 1.0, "", "the character's sweat factor: how much of the noise map forms beads, §4"),
+        Parameter("sweat_contrast", 8.0, 1.0, 32.0, "", "contrast that turns the noise map into sparkling beads, §4"),
+        Parameter("sweat_power", 220.0, 1.0, 1024.0, "", "shininess of the sweat beads, §4"),
+        Parameter("sweat_intensity", 1.5, 0.0, 8.0, "", "specular scale of the sweat beads, §4"),
+        Parameter("env_specular_intensity", 0.15, 0.0, 4.0, "", "blurred cube-map reflections, times oiliness, §4"),
+        Parameter("env_specular_contrast", 0.5, 0.0, 2.0, "", "contrast of the reflection cube (§4: lowered), 1 unchanged"),
+        Parameter("env_specular_blur", 3.0, 0.0, 8.0, "mip", "mip level of the reflection cube: how blurred reflections are, §4"),
+    ),
     # §5 subsurface scattering, translucency, rim
-    Parameter("softness_min", 0.0, -5.0, 5.0, "", "Campin's lower softness bound in Eq. 2, §5.1"),
-    Parameter("softness_max", 0.8, -5.0, 5.0, "", "Campin's upper softness bound in Eq. 2, §5.1"),
-    Parameter("sss_intensity", 0.5, 0.0, 4.0, "", "strength of the Eq. 2 ramp colour added to the skin, §5.1"),
-    Parameter("sss_use_map", 1.0, 0.0, 1.0, "", "colour ramp (0) or black-white ramp times the SSS colour map (1), §5.1"),
-    Parameter("translucency_intensity", 2.0, 0.0, 16.0, "", "glow of ears and nose lit from behind, Eq. 3-4, §5.2"),
-    Parameter("translucency_env", 0.15, 0.0, 4.0, "", "translucency from the environment cube looked up by -V, §5.2"),
-    Parameter("rim_intensity", 0.15, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
-    Parameter("rim_power", 3.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
-    Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),
-    # physically based skin (beyond the paper): the boundary's specular, d'Eon & Luebke 2007, Unreal's dual lobe
-    Parameter("spec_roughness", 0.3, 0.05, 1.0, "",
-              "Beckmann slope roughness of the skin's oily boundary (d'Eon 2007: 0.3; the path tracer's too)"),
-    Parameter("spec_strength", 1.0, 0.0, 4.0, "",
-              "rho_s of the Kelemen lobe: 1 = the rough dielectric exactly, times the oiliness map / its neutral 0.25"),
-    Parameter("boundary_f0", 0.028, 0.0, 0.1, "", "Fresnel reflectance at normal incidence: 0.028 is eta 1.4, skin's"),
-    Parameter("lobe_mix", 0.85, 0.0, 1.0, "", "weight of the sharper of the two specular lobes (Unreal's skin: 0.85)"),
-    Parameter("lobe_roughness_0", 0.75, 0.1, 2.0, "", "the sharper lobe's roughness, times spec_roughness (Unreal: 0.75)"),
-    Parameter("lobe_roughness_1", 1.3, 0.1, 3.0, "", "the wider lobe's roughness, times spec_roughness (Unreal: 1.3)"),
-    Parameter("transmittance_intensity", 1.0, 0.0, 8.0, "",
-              "light through thin skin from behind (1: the skin's profile as measured) [Jimenez et al. 2010]"),
-    Parameter("penumbra_mm", 4.0, 0.25, 8.0, "mm",
-              "radius on the skin of the shadow filter the scattered shadow reads: the wider, the further red "
-              "bleeds into shadow (skin's red edge response still holds 8 % at 4 mm) [FaceWorks]"),
-    Parameter("curvature_scale", 1.0, 0.0, 4.0, "",
-              "scales the surface curvature the pre-integrated diffuse reads (1: the mesh's own) [Penner 2011]"),
-    # diffusion passes on the skin's profile (beyond the paper)
-    Parameter("sss_samples", 17.0, 3.0, 63.0, "",
-              "taps per 1D pass of the separable SSS kernel (rounded to odd) [Jimenez et al. 2015: 17 for close-ups]"),
+    *_in("scattering",
+        Parameter("softness_min", 0.0, -5.0, 5.0, "", "Campin's lower softness bound in Eq. 2, §5.1"),
+        Parameter("softness_max", 0.8, -5.0, 5.0, "", "Campin's upper softness bound in Eq. 2, §5.1"),
+        Parameter("sss_intensity", 0.5, 0.0, 4.0, "", "strength of the Eq. 2 ramp colour added to the skin, §5.1"),
+        Parameter("sss_use_map", 1.0, 0.0, 1.0, "", "colour ramp (0) or black-white ramp times the SSS colour map (1), §5.1"),
+        Parameter("translucency_intensity", 2.0, 0.0, 16.0, "", "glow of ears and nose lit from behind, Eq. 3-4, §5.2"),
+        Parameter("translucency_env", 0.15, 0.0, 4.0, "", "translucency from the environment cube looked up by -V, §5.2"),
+        Parameter("rim_intensity", 0.15, 0.0, 4.0, "", "rim light: the facing ratio times a bluish colour, §5.3"),
+        Parameter("rim_power", 3.0, 0.5, 8.0, "", "exponent on the facing ratio: higher hugs the silhouette, §5.3"),
+        Parameter("rim_color", (0.55, 0.68, 1.0), 0.0, 1.0, "", "the rim light's bluish colour, §5.3", kind="color"),
+    ),
     # §6 rendering process
-    Parameter("ts_blur_mm", 4.0, 0.0, 30.0, "mm", "texture-space blur radius on the skin where the mask is 1, §6"),
-    Parameter("ts_blur_min", 0.25, 0.0, 1.0, "", "fraction of that radius where the mask is 0 (the skin's base softness), §6"),
-    Parameter("post_blur_radius", 6.0, 0.0, 32.0, "px", "post-process blur radius where Eq. 4's translucency is 1, §6"),
+    *_in("process",
+        Parameter("ts_blur_mm", 4.0, 0.0, 30.0, "mm", "texture-space blur radius on the skin where the mask is 1, §6"),
+        Parameter("ts_blur_min", 0.25, 0.0, 1.0, "", "fraction of that radius where the mask is 0 (the skin's base softness), §6"),
+        Parameter("post_blur_radius", 6.0, 0.0, 32.0, "px", "post-process blur radius where Eq. 4's translucency is 1, §6"),
+    ),
+    # physically based skin (beyond the paper): the boundary's specular, d'Eon & Luebke 2007, Unreal's dual lobe
+    *_in("physical",
+        Parameter("spec_roughness", 0.3, 0.05, 1.0, "",
+                  "Beckmann slope roughness of the skin's oily boundary (d'Eon 2007: 0.3; the path tracer's too)"),
+        Parameter("spec_strength", 1.0, 0.0, 4.0, "",
+                  "rho_s of the Kelemen lobe: 1 = the rough dielectric exactly, times the oiliness map / its neutral 0.25"),
+        Parameter("boundary_f0", 0.028, 0.0, 0.1, "", "Fresnel reflectance at normal incidence: 0.028 is eta 1.4, skin's"),
+        Parameter("lobe_mix", 0.85, 0.0, 1.0, "", "weight of the sharper of the two specular lobes (Unreal's skin: 0.85)"),
+        Parameter("lobe_roughness_0", 0.75, 0.1, 2.0, "", "the sharper lobe's roughness, times spec_roughness (Unreal: 0.75)"),
+        Parameter("lobe_roughness_1", 1.3, 0.1, 3.0, "", "the wider lobe's roughness, times spec_roughness (Unreal: 1.3)"),
+        Parameter("transmittance_intensity", 1.0, 0.0, 8.0, "",
+                  "light through thin skin from behind (1: the skin's profile as measured) [Jimenez et al. 2010]"),
+        Parameter("penumbra_mm", 4.0, 0.25, 8.0, "mm",
+                  "radius on the skin of the shadow filter the scattered shadow reads: the wider, the further red "
+                  "bleeds into shadow (skin's red edge response still holds 8 % at 4 mm) [FaceWorks]"),
+        Parameter("curvature_scale", 1.0, 0.0, 4.0, "",
+                  "scales the surface curvature the pre-integrated diffuse reads (1: the mesh's own) [Penner 2011]"),
+    ),
+    # diffusion passes on the skin's profile (beyond the paper)
+    *_in("diffusion",
+        Parameter("sss_samples", 17.0, 3.0, 63.0, "",
+                  "taps per 1D pass of the separable SSS kernel (rounded to odd) [Jimenez et al. 2015: 17 for close-ups]"),
+    ),
 )
 
 TECHNIQUES: tuple[Technique, ...] = (
-    Technique("normal-map", True, "detail normal map, weaker in shadow and stronger in highlights, §2/§4", ("normal",)),
-    Technique("bump", True, "bump normals from the grey height map, merged with the detail normals (RNM), §2", ("height",)),
-    Technique("parallax", False, "parallax mapping with offset limiting from the height map [Welsh 2004], §2", ("height",)),
-    Technique("ramp", True, "Blinn-Phong diffuse remapped through a colour gradient per light situation, §3.2"),
-    Technique("backscatter", True, "Eq. 1: less normal detail and more saturated colour where luminance is low, §3.2",
-              ("normal-blurred", "color-saturated"), derived=True),
-    Technique("oren-nayar", False, "Oren-Nayar diffuse instead of Lambert, roughness from the diffuse map, §3.2", ("roughness",)),
-    Technique("env-diffuse", True, "diffuse light from the blurred environment cube, by the normal-mapped normal, §3.2"),
-    Technique("ao", True, "ambient-occlusion map on indirect light, §3.3", ("ao",)),
-    Technique("shadows", True, "a PCF-filtered shadow map per shadowing light, §3.3"),
-    Technique("specular", True, "Blinn-Phong specular scaled by the oiliness map, blue/white tint, §4", ("specular",)),
-    Technique("perspiration", True, "sweat beads from the noise map and the sweat factor, §4", ("perspiration",),
-              derived=True),
-    Technique("env-specular", True, "blurred cube-map reflections by the reflection vector, §4"),
-    Technique("sss", True, "Campin's subsurface approximation, Eq. 2, through a ramp, §5.1", ("sss",)),
-    Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2", ("ear-mask", "nose-mask")),
-    Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
-    Technique("post-blur", False, "post-process blur of the screen image where the translucency factor says, §6"),
-    Technique("fxaa", False, "fast approximate anti-aliasing of the resolved image [Lottes 2009], for one sample "
-              "a pixel (--samples 0) instead of 4x MSAA"),
-    Technique("half-rate-diffuse", False, "the diffuse light and the shadows shaded at half resolution each way and "
-              "brought up by a depth- and normal-aware (joint bilateral) upsampling; the colour map, specular, "
-              "perspiration and silhouettes stay at full rate [Kopf et al. 2007] (visibility buffer)"),
-    Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
-              "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
-    Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
-    Technique("skin-albedo", False, "the diffuse albedo from the skin's coefficients (its total diffuse reflectance) "
-              "times the colour map as a pigment modulation, as the path tracer sees the skin", ("color",)),
-    Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
-              "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
-    Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
-              "edge response per channel, so red light bleeds millimetres into shadow; the specular's shadow "
-              "stays sharp [NVIDIA FaceWorks, after Penner & Borshukov 2011]"),
-    Technique("separable-sss", False, "separable screen-space subsurface scattering: the diffuse light blurred on "
-              "screen by two 1D passes with a kernel from the skin's profile in millimetres, depth-aware at "
-              "silhouettes, the specular added after [Jimenez et al. 2015]"),
-    Technique("sum-of-gaussians", False, "texture-space diffusion by the skin's profile as a sum of six Gaussians, "
-              "each a separable blur of the last, stretch-corrected, weighted per channel, instead of the paper's "
-              "single spatially varying blur (texture-space pipeline) [d'Eon, Luebke & Enderton 2007]"),
-    Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
-              "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]", ("curvature",), derived=True),
+    *_in("detail",
+        Technique("normal-map", True, "detail normal map, weaker in shadow and stronger in highlights, §2/§4", ("normal",)),
+        Technique("bump", True, "bump normals from the grey height map, merged with the detail normals (RNM), §2", ("height",)),
+        Technique("parallax", False, "parallax mapping with offset limiting from the height map [Welsh 2004], §2", ("height",)),
+    ),
+    *_in("illumination",
+        Technique("ramp", True, "Blinn-Phong diffuse remapped through a colour gradient per light situation, §3.2"),
+        Technique("backscatter", True, "Eq. 1: less normal detail and more saturated colour where luminance is low, §3.2",
+                  ("normal-blurred", "color-saturated"), derived=True),
+        Technique("oren-nayar", False, "Oren-Nayar diffuse instead of Lambert, roughness from the diffuse map, §3.2", ("roughness",)),
+        Technique("env-diffuse", True, "diffuse light from the blurred environment cube, by the normal-mapped normal, §3.2"),
+        Technique("ao", True, "ambient-occlusion map on indirect light, §3.3", ("ao",)),
+        Technique("shadows", True, "a PCF-filtered shadow map per shadowing light, §3.3"),
+    ),
+    *_in("specular",
+        Technique("specular", True, "Blinn-Phong specular scaled by the oiliness map, blue/white tint, §4", ("specular",)),
+        Technique("perspiration", True, "sweat beads from the noise map and the sweat factor, §4", ("perspiration",),
+                  derived=True),
+        Technique("env-specular", True, "blurred cube-map reflections by the reflection vector, §4"),
+    ),
+    *_in("scattering",
+        Technique("sss", True, "Campin's subsurface approximation, Eq. 2, through a ramp, §5.1", ("sss",)),
+        Technique("translucency", True, "ears and nose glowing when lit from behind, Eq. 3 and 4, §5.2", ("ear-mask", "nose-mask")),
+        Technique("rim", True, "rim light: facing ratio times a bluish colour, §5.3"),
+    ),
+    *_in("process",
+        Technique("post-blur", False, "post-process blur of the screen image where the translucency factor says, §6"),
+        Technique("fxaa", False, "fast approximate anti-aliasing of the resolved image [Lottes 2009], for one sample "
+                  "a pixel (--samples 0) instead of 4x MSAA"),
+        Technique("half-rate-diffuse", False, "the diffuse light and the shadows shaded at half resolution each way and "
+                  "brought up by a depth- and normal-aware (joint bilateral) upsampling; the colour map, specular, "
+                  "perspiration and silhouettes stay at full rate [Kopf et al. 2007] (visibility buffer)"),
+    ),
+    *_in("physical",
+        Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
+                  "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
+        Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
+        Technique("skin-albedo", False, "the diffuse albedo from the skin's coefficients (its total diffuse reflectance) "
+                  "times the colour map as a pigment modulation, as the path tracer sees the skin", ("color",)),
+        Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
+                  "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
+        Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
+                  "edge response per channel, so red light bleeds millimetres into shadow; the specular's shadow "
+                  "stays sharp [NVIDIA FaceWorks, after Penner & Borshukov 2011]"),
+        Technique("pre-integrated", False, "pre-integrated skin diffuse: light wraps around curved skin through the skin's "
+                  "own diffusion profile, by N.L and curvature [Penner & Borshukov 2011]", ("curvature",), derived=True),
+    ),
+    *_in("diffusion",
+        Technique("separable-sss", False, "separable screen-space subsurface scattering: the diffuse light blurred on "
+                  "screen by two 1D passes with a kernel from the skin's profile in millimetres, depth-aware at "
+                  "silhouettes, the specular added after [Jimenez et al. 2015]"),
+        Technique("sum-of-gaussians", False, "texture-space diffusion by the skin's profile as a sum of six Gaussians, "
+                  "each a separable blur of the last, stretch-corrected, weighted per channel, instead of the paper's "
+                  "single spatially varying blur (texture-space pipeline) [d'Eon, Luebke & Enderton 2007]"),
+    ),
 )
 
 LAYERS: tuple[Layer, ...] = (

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from imgui_bundle import imgui
 
-from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, SHADINGS, TECHNIQUES, Parameter
+from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, SECTIONS, SHADINGS, TECHNIQUES, Parameter
 from ..render.texture_space import MAX_TS_SIZE, MIN_TS_SIZE
 from .adaptive import MAX_TARGET_FPS
 from .camera import VIEW_ORDER
@@ -24,6 +24,7 @@ TS_SIZES = tuple(2 ** k for k in range(4, 14) if MIN_TS_SIZE <= 2 ** k <= MAX_TS
 RED = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 YELLOW = imgui.ImVec4(1.0, 0.85, 0.4, 1.0)
 GREY = imgui.ImVec4(0.65, 0.65, 0.65, 1.0)
+CHANGED = imgui.ImVec4(0.45, 0.33, 0.08, 1.0)  # the frame of a control whose value is not its default
 
 
 @dataclass(frozen=True)
@@ -46,8 +47,9 @@ def controls() -> tuple[Control, ...]:
         *(Control("pipeline", name) for name in PIPELINES),
         *(Control("preset", p.name, p.doc) for p in PRESETS),
         *(Control("shading", sh.name, sh.doc) for sh in SHADINGS),
-        *(parameter_control(p) for p in PARAMETERS),
-        *(Control("technique", t.name, t.doc) for t in TECHNIQUES),
+        *(control for section in SECTIONS for control in (
+            *(parameter_control(p) for p in PARAMETERS if p.section == section.name),
+            *(Control("technique", t.name, t.doc) for t in TECHNIQUES if t.section == section.name))),
     )
 
 
@@ -118,8 +120,7 @@ class Panel:
         self._status()
         self._view()
         self._light()
-        self._parameters()
-        self._techniques()
+        self._sections()
         self._scene()
         imgui.pop_item_width()
         self.active = imgui.is_any_item_active()
@@ -235,48 +236,78 @@ class Panel:
         imgui.same_line()
         imgui.text_colored(GREY, f"key: {key.type}, {key.space} space; {len(v.renderer.scene.lights)} lights")
 
-    def _parameters(self) -> None:
+    def _sections(self) -> None:
+        """The parameters and technique switches, a collapsible header per section of the table
+        (params.SECTIONS); the filter searches names and docs across all of them."""
         v = self.viewer
-        if not imgui.collapsing_header("Parameters", imgui.TreeNodeFlags_.default_open):
-            return
         _, self.filter_text = imgui.input_text("filter", self.filter_text)
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("show only the parameters and techniques whose name or description holds this")
         imgui.same_line()
         if imgui.button("reset all"):
             v.reset_params()
         needle = self.filter_text.strip().lower()
-        params = v.params
-        for p in PARAMETERS:
-            if needle and needle not in p.name and needle not in p.doc.lower():
-                continue
-            value = params[p.name]
-            frame_width = imgui.calc_item_width()
-            if p.kind == "color":
-                changed, rgb = imgui.color_edit3(p.name, list(value), imgui.ColorEditFlags_.float)
-                new = tuple(min(p.max, max(p.min, float(c))) for c in rgb)
-            else:
-                changed, new = imgui.slider_float(p.name, float(value), p.min, p.max, slider_format(p), slider_flags(p))
-                new = min(p.max, max(p.min, float(new)))
-            self._record(parameter_control(p).kind, p.name, frame_width)
-            if imgui.is_item_hovered():
-                imgui.set_tooltip(tooltip(p))
-            if imgui.is_item_clicked(imgui.MouseButton_.right):
-                changed, new = True, p.default
-            if changed:
-                v.set_param(p.name, new)
 
-    def _techniques(self) -> None:
+        def shown(entry) -> bool:
+            return not needle or needle in entry.name.lower() or needle in entry.doc.lower()
+
+        for section in SECTIONS:
+            params = [p for p in PARAMETERS if p.section == section.name and shown(p)]
+            techniques = [t for t in TECHNIQUES if t.section == section.name and shown(t)]
+            if not params and not techniques:
+                continue
+            # a filter opens every section it finds something in; else each keeps its state
+            if needle:
+                imgui.set_next_item_open(True)
+            is_open = imgui.collapsing_header(section.title, imgui.TreeNodeFlags_.default_open)
+            self._record("section", section.name)
+            if not is_open:
+                continue
+            for p in params:
+                self._parameter(p)
+            self._technique_boxes(techniques)
+
+    def _parameter(self, p: Parameter) -> None:
         v = self.viewer
-        if not imgui.collapsing_header("Techniques", imgui.TreeNodeFlags_.default_open):
-            return
+        value = v.params[p.name]
+        frame_width = imgui.calc_item_width()
+        modified = value != p.default
+        if modified:  # a changed value is marked; right-click resets it
+            imgui.push_style_color(imgui.Col_.frame_bg, CHANGED)
+        if p.kind == "color":
+            changed, rgb = imgui.color_edit3(p.name, list(value), imgui.ColorEditFlags_.float)
+            new = tuple(min(p.max, max(p.min, float(c))) for c in rgb)
+        else:
+            changed, new = imgui.slider_float(p.name, float(value), p.min, p.max, slider_format(p), slider_flags(p))
+            new = min(p.max, max(p.min, float(new)))
+        if modified:
+            imgui.pop_style_color()
+        self._record(parameter_control(p).kind, p.name, frame_width)
+        if imgui.is_item_hovered():
+            imgui.set_tooltip(tooltip(p))
+        if imgui.is_item_clicked(imgui.MouseButton_.right):
+            changed, new = True, p.default
+        if changed:
+            v.set_param(p.name, new)
+
+    def _technique_boxes(self, techniques) -> None:
+        v = self.viewer
         column = imgui.get_content_region_avail().x / 2.0
-        for i, t in enumerate(TECHNIQUES):
+        for i, t in enumerate(techniques):
             if i % 2:
                 imgui.same_line(column)
-            changed, on = imgui.checkbox(t.name, v.params.enabled(t.name))
+            on = v.params.enabled(t.name)
+            if on != t.default:  # switched from its default: marked
+                imgui.push_style_color(imgui.Col_.frame_bg, CHANGED)
+            changed, on = imgui.checkbox(t.name, on)
+            if v.params.enabled(t.name) != t.default:
+                imgui.pop_style_color()
             self._record("technique", t.name)
             if imgui.is_item_hovered():
                 maps = f"\nreads: {', '.join(t.maps)}" if t.maps else ""
-                imgui.set_tooltip(t.doc + maps)
+                imgui.set_tooltip(t.doc + maps + "\nright-click: back to its default")
+            if imgui.is_item_clicked(imgui.MouseButton_.right):
+                changed, on = True, t.default
             if changed:
                 v.set_technique(t.name, on)
 
