@@ -174,6 +174,40 @@ def test_right_click_resets_a_technique_to_its_default(fresh):
     assert fresh.params.enabled("rim") is True
 
 
+def _head_box_on_screen(v):
+    """The head's bounding box projected to window pixels (x0, y0, x1, y1), as the viewer draws it."""
+    lo, hi = v.renderer.scene.mesh.bounds()
+    w, h = v.renderer.size
+    cam = v.renderer.camera()
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    clip = corners @ (cam.projection_matrix(w / h) @ cam.view_matrix()).T
+    ndc = clip[:, :2] / clip[:, 3:]
+    left, top, rect_w, rect_h = v.image_rect()
+    xs = left + (ndc[:, 0] + 1) / 2 * rect_w
+    ys = top + (1 - ndc[:, 1]) / 2 * rect_h
+    return xs.min(), ys.min(), xs.max(), ys.max()
+
+
+def test_the_head_is_framed_in_the_area_the_panel_leaves_free(fresh):
+    from dermis.viewer.panel import PANEL_WIDTH
+
+    x0, y0, x1, y1 = _head_box_on_screen(fresh)
+    assert x0 >= PANEL_WIDTH - 0.5 and x1 <= SIZE[0] + 0.5 and y0 >= -0.5 and y1 <= SIZE[1] + 0.5
+    assert x1 - x0 > 0.6 * (SIZE[0] - PANEL_WIDTH) or y1 - y0 > 0.6 * SIZE[1], "framed, not a speck"
+    # the panel hidden: framed again in the whole window, the orbit's direction kept
+    yaw = fresh.orbit.yaw
+    fresh.show_ui = False
+    fresh.frame()
+    x0, y0, x1, y1 = _head_box_on_screen(fresh)
+    assert fresh.renderer.size == SIZE and fresh.orbit.yaw == yaw
+    assert x0 >= -0.5 and x1 <= SIZE[0] + 0.5 and y0 >= -0.5 and y1 <= SIZE[1] + 0.5
+    assert y1 - y0 > 0.6 * SIZE[1] or x1 - x0 > 0.6 * SIZE[0]
+    # and a resized window frames it again
+    fresh.show_ui = True
+    fresh.frame()
+    assert _head_box_on_screen(fresh)[0] >= PANEL_WIDTH - 0.5
+
+
 def test_the_look_buttons_switch_between_the_paper_and_the_physical_look(fresh):
     from dermis.params import SHADING_NAMES
 
@@ -240,8 +274,9 @@ def test_a_drag_renders_at_the_learned_reduced_size_and_the_full_one_after(fresh
     fresh.mouse_press_event(x, y, fresh.window.mouse.left)
     for i in range(3):  # the scale moves a step a frame at most from what it learns: below full here
         fresh.mouse_drag_event(x + 10 * (i + 1), y, 10, 0)
-        w, h = fresh.adaptive.size(SIZE, True)
-        assert w < SIZE[0] and h < SIZE[1]
+        full_w, full_h = fresh.image_rect()[2:]
+        w, h = fresh.adaptive.size((full_w, full_h), True)
+        assert w < full_w and h < full_h
         fresh.frame()
         assert fresh.image.shape[:2] == (h, w) and fresh.reduced
     assert ("status", "reduced") in fresh.panel.drawn, "the panel shows the reduced resolution"
@@ -373,10 +408,10 @@ def test_screenshot_key_saves_the_render_and_with_the_panel(fresh, tmp_path, mon
     shots = sorted(tmp_path.glob("dermis-*.png"))
     assert len(shots) == 2
     plain, with_panel = (np.asarray(Image.open(p)) for p in shots)
-    assert plain.shape == with_panel.shape == (SIZE[1], SIZE[0], 3)
+    left, _, width, height = fresh.image_rect()
+    assert left > 0 and plain.shape == (height, width, 3) and with_panel.shape == (SIZE[1], SIZE[0], 3)
     assert np.array_equal(plain, fresh.image[..., :3])
-    assert changed(plain[:, :300, :3], with_panel[:, :300, :3])  # the panel
-    assert np.array_equal(plain[:, 500:, :3], with_panel[:, 500:, :3])  # the image right of it, exactly
+    assert np.array_equal(plain, with_panel[:, left:, :3])  # the image fills the area right of the panel, exactly
 
 
 def test_shader_hot_reload_shows_compile_errors_and_recovers(fresh, tmp_path, monkeypatch):

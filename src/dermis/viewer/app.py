@@ -34,8 +34,9 @@ from ..scene.lights import LIGHT_RIGS
 from .adaptive import AdaptiveResolution
 from .camera import VIEW_ORDER, Orbit, drag_light, light_angles, light_vector
 from .hot_reload import ShaderWatcher, drop_programs
-from .panel import Panel
+from .panel import PANEL_WIDTH, Panel
 
+MIN_IMAGE_WIDTH = 64  # framebuffer pixels the panel must leave free, else the image takes the whole window
 NO_DISPLAY = "no display: use --headless, or run under a virtual X server (xvfb-run dermis view)"
 VIEW_KEYS = ("NUMBER_1", "NUMBER_2", "NUMBER_3", "NUMBER_4")  # front, left, right, back
 ACTIVE_SECONDS = 1.0  # keep drawing at full rate this long after the last input, then wait for events
@@ -150,18 +151,21 @@ class _Display:
             self.texture.repeat_x = self.texture.repeat_y = False
         self.texture.write(np.ascontiguousarray(image).tobytes())
 
-    def draw(self, buffer_size: tuple[int, int]) -> None:
+    def draw(self, rect: tuple[int, int, int, int], buffer_size: tuple[int, int]) -> None:
+        """Draw the image into ``rect`` (x, y from the top left, w, h) of a ``buffer_size`` framebuffer."""
         if self.texture is None:
             return
-        (bw, bh), (tw, th) = buffer_size, self.texture.size
+        x0, y0, bw, bh = rect
+        tw, th = self.texture.size
         scale = min(bw / tw, bh / th)
         w, h = max(1, round(tw * scale)), max(1, round(th * scale))
         exact = (w, h) == (tw, th)
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST) if exact else (moderngl.LINEAR, moderngl.LINEAR)
-        self.ctx.viewport = ((bw - w) // 2, (bh - h) // 2, w, h)
+        bottom = buffer_size[1] - (y0 + bh)  # GL's viewport counts rows from the bottom
+        self.ctx.viewport = (x0 + (bw - w) // 2, bottom + (bh - h) // 2, w, h)
         self.texture.use(location=0)
         self.vao.render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.viewport = (0, 0, bw, bh)
+        self.ctx.viewport = (0, 0, *buffer_size)
 
     def release(self) -> None:
         for obj in (self.vao, self.program, self.texture):
@@ -252,7 +256,7 @@ class Viewer:
         return str(shader_source.shader_dir())
 
     def _make_renderer(self, scene) -> Renderer:
-        renderer = Renderer(scene, size=self._buffer_size(), ctx=self.ctx)
+        renderer = Renderer(scene, size=self.image_rect()[2:], ctx=self.ctx)
         renderer.profile = True  # pass times for the panel (costs a GPU sync per pass)
         return renderer
 
@@ -260,11 +264,44 @@ class Viewer:
         w, h = self.window.buffer_size
         return max(1, int(w)), max(1, int(h))
 
+    def image_rect(self) -> tuple[int, int, int, int]:
+        """Where the head's image is drawn, in framebuffer pixels (x, y from the top left, w, h): the
+        part of the window the panel leaves free, or all of it with the panel hidden (or a window
+        too narrow to leave room)."""
+        w, h = self._buffer_size()
+        if not self.show_ui:
+            return 0, 0, w, h
+        left = round(min(PANEL_WIDTH, self.window.size[0]) * w / max(self.window.size[0], 1))
+        if w - left < MIN_IMAGE_WIDTH:
+            return 0, 0, w, h
+        return left, 0, w - left, h
+
+    def _image_aspect(self) -> float:
+        _, _, w, h = self.image_rect()
+        return w / h
+
     def _framed_orbit(self, spec) -> Orbit:
         lo, hi = self.renderer.scene.mesh.bounds()
-        w, h = self._buffer_size()
-        cam = frame_box(spec, lo, hi, w / h)
+        self._framed_aspect = aspect = self._image_aspect()
+        cam = frame_box(spec, lo, hi, aspect)
         return Orbit.looking(cam.position, cam.target)
+
+    def _reframe(self) -> None:
+        """The free area changed shape (the panel shown or hidden, the window resized): keep the view's
+        direction and zoom, and move the camera so the head fits the new area as it fitted the old."""
+        aspect = self._image_aspect()
+        if abs(aspect - self._framed_aspect) < 1e-6:
+            return
+        lo, hi = self.renderer.scene.mesh.bounds()
+        spec = replace(self._camera_base, position=None, target=None)
+
+        def distance(a: float) -> float:
+            cam = frame_box(spec, lo, hi, a)
+            return float(np.linalg.norm(np.asarray(cam.position) - np.asarray(cam.target)))
+
+        self.orbit.distance *= distance(aspect) / distance(self._framed_aspect)
+        self._framed_aspect = aspect
+        self.changed()
 
     def changed(self) -> None:
         """Something that shows changed: the next frame renders again."""
@@ -521,7 +558,8 @@ class Viewer:
         self.ctx.scissor = None
         start = time.perf_counter()
         try:
-            size = self.adaptive.size(self._buffer_size(), moving)
+            full = self.image_rect()[2:]
+            size = self.adaptive.size(full, moving)
             image = renderer.render(self.params, layer=self.layer, pipeline=self.pipeline, ts_size=self.ts_size,
                                     encoding="srgb", size=size)
         except Exception as exc:  # a GLSL compile error above all: the viewer keeps running and shows it
@@ -532,7 +570,7 @@ class Viewer:
         else:
             self.error = None
             self.image = image
-            self.reduced = size != self._buffer_size()
+            self.reduced = size != full
             self._display.upload(image)
             self.timings = dict(renderer.last_timings)
             self.renders += 1
@@ -551,6 +589,7 @@ class Viewer:
             self.fps = (len(self._frame_times) - 1) / span if span > 0 else 0.0
         if self.watcher.poll():
             self.reload_shaders()
+        self._reframe()
         moving = self.moving
         if self.reduced and not moving:
             self.dirty = True  # the drag ended: the image again at full resolution
@@ -565,7 +604,7 @@ class Viewer:
         size = self._buffer_size()
         ctx.viewport = (0, 0, *size)
         ctx.clear(0.08, 0.08, 0.09, 1.0)
-        self._display.draw(size)
+        self._display.draw(self.image_rect(), size)
         if self.show_ui:
             self._draw_panel(dt)
         self._mouse_at_frame = self._mouse

@@ -132,7 +132,7 @@ class Panel:
         imgui.text(f"{v.fps:5.1f} fps   render {v.render_ms:7.1f} ms   {w}x{h}   renders {v.renders}")
         if v.reduced:
             imgui.same_line()
-            imgui.text_colored(YELLOW, f"{100 * v.image.shape[1] / v.window.buffer_size[0]:.0f} % while moving")
+            imgui.text_colored(YELLOW, f"{100 * v.image.shape[1] / v.image_rect()[2]:.0f} % while moving")
             self._record("status", "reduced")
         if v.timings:
             imgui.push_text_wrap_pos(0.0)
