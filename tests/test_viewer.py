@@ -58,6 +58,7 @@ def fresh(viewer):
     viewer.set_layer("final")
     viewer.reset_lights()
     viewer.set_target_fps(24.0)
+    viewer.status = ""
     viewer.show_ui = True
     viewer.frame()
     viewer.frame()  # a second frame: the panel's rects settle
@@ -206,6 +207,36 @@ def test_the_head_is_framed_in_the_area_the_panel_leaves_free(fresh):
     fresh.show_ui = True
     fresh.frame()
     assert _head_box_on_screen(fresh)[0] >= PANEL_WIDTH - 0.5
+
+
+def test_a_look_saved_in_the_viewer_renders_the_same_from_the_command_line(fresh, tmp_path):
+    from PIL import Image
+
+    fresh.apply_shading("physical")
+    fresh.set_param("spec_roughness", 0.45)
+    fresh.set_technique("transmittance", False)
+    fresh.frame()
+    look = tmp_path / "tuned.toml"
+    fresh.panel.look_text = str(look)
+    click(fresh, ("look", "save"))
+    assert look.is_file() and "saved look" in fresh.status
+    w, h = fresh.image_rect()[2:]
+    out = tmp_path / "render.png"
+    result = runner.invoke(app, ["render", "--look", str(look), "--size", f"{w}x{h}", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert np.array_equal(np.asarray(Image.open(out)), fresh.image[..., :3])
+    # loaded back into a viewer set otherwise, the same image again
+    before = fresh.image.copy()
+    fresh.reset_params()
+    fresh.apply_shading("paper")
+    fresh.frame()
+    assert changed(before, fresh.image)
+    click(fresh, ("look", "load"))
+    assert "loaded look" in fresh.status and np.array_equal(fresh.image, before)
+    # a bad file: shown, nothing changes
+    (tmp_path / "bad.toml").write_text("[params]\nrim_power = -1\n")
+    fresh.load_look(tmp_path / "bad.toml")
+    assert "look not loaded" in fresh.status and "rim_power" in fresh.status
 
 
 def test_the_look_buttons_switch_between_the_paper_and_the_physical_look(fresh):

@@ -14,7 +14,7 @@ from .cli_bake import bake_app
 from .cli_bench import bench
 from .cli_batch import batch
 from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, OneLineUsageErrors, PresetOpt,
-                         SamplesOpt, SceneArg, SetOpt, ShadingOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err,
+                         SamplesOpt, SceneArg, SetOpt, ShadingOpt, LookOpt, UnitsOpt, UvOpt, ViewOpt, check_samples, err,
                          guarded, notice, out, parse_size, scene_from_flags)
 from .cli_profile import profile
 from .cli_reference import compare, reference
@@ -51,6 +51,7 @@ def render(
     ts_size: Annotated[Optional[int], typer.Option("--ts-size", help="texture-space lighting resolution; default: from the head's size on screen")] = None,
     confine: ConfineOpt = None,
     shading: ShadingOpt = None,
+    look: LookOpt = None,
 ):
     """Render a scene (or the default head) to a PNG or EXR file."""
     from .output import check_frame, check_output_path, output_encoding, write_image
@@ -66,7 +67,7 @@ def render(
         check_ts_size(ts_size)
     start = time.perf_counter()
     scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
-                             environment, confine, shading)
+                             environment, confine, shading, look)
     with Renderer(scene, size=dims, samples=samples) as renderer:
         for line in renderer.notices:
             notice(line)

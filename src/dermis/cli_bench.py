@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import ShadingOpt, check_samples, guarded, out, parse_size, scene_from_flags
+from .cli_common import ShadingOpt, LookOpt, check_samples, guarded, out, parse_size, scene_from_flags
 from .errors import DermisError
 
 
@@ -34,6 +34,7 @@ def bench(
     disable: Annotated[Optional[list[str]], typer.Option("--disable")] = None,
     samples: Annotated[int, typer.Option("--samples", help="MSAA samples")] = 4,
     shading: ShadingOpt = None,
+    look: LookOpt = None,
 ):
     """Warm up, then time frames, passes and Python per frame; median, min and max."""
     from .bench import bench as run_bench
@@ -47,7 +48,7 @@ def bench(
         raise DermisError(f"--frames {frames} is out of range [1, 10000]")
     dims = [parse_size(s) for s in (sizes or ["1280x720"])]
     scene = scene_from_flags(source, maps, uv_origin, units_per_meter, None, sets, enable, disable, preset,
-                             shading=shading)
+                             shading=shading, look=look)
     results = []
     with Renderer(scene, size=dims[0], samples=samples) as renderer:
         renderer.visibility_buffer = not forward

@@ -113,11 +113,13 @@ ConfineOpt = Annotated[Optional[Path], typer.Option(
     "--confine", help="for scene files you did not write: every file the scene names must lie inside this folder")]
 ShadingOpt = Annotated[Optional[str], typer.Option(
     "--shading", help="the look: paper (the paper's techniques, the default) | physical (the skin's own optics)")]
+LookOpt = Annotated[Optional[Path], typer.Option(
+    "--look", help="a look file (TOML: parameters and switches, as the viewer saves them), applied over the scene's")]
 SamplesOpt = Annotated[int, typer.Option("--samples", help="MSAA samples (0 = off)")]
 
 
 def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, view=None, sets=None, enable=None,
-                     disable=None, preset=None, environment=None, confine=None, shading=None):
+                     disable=None, preset=None, environment=None, confine=None, shading=None, look=None):
     """The scene the scene flags describe, each flag checked before the (slow) load; notices printed."""
     from .params import parse_assignment, preset as preset_spec, technique
     from .scene.scene import MapRequest, load_scene
@@ -133,7 +135,7 @@ def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, vi
 
         shading_spec(shading)
     scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
-                       preset=preset, environment=environment, confine=confine, shading=shading)
+                       preset=preset, environment=environment, confine=confine, shading=shading, look=look)
     for name, value in assignments:
         scene.params[name] = value
     for name in enable or []:

@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt,
-                         ShadingOpt, UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags)
+                         ShadingOpt, LookOpt, UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags)
 from .errors import DermisError
 
 VIEWER_MODULES = ("moderngl_window", "imgui_bundle")  # and glfw for a real window
@@ -48,6 +48,7 @@ def view(
     with_ui: Annotated[bool, typer.Option("--with-ui", help="the screenshot shows the panel too")] = False,
     confine: ConfineOpt = None,
     shading: ShadingOpt = None,
+    look: LookOpt = None,
 ):
     """Open the interactive viewer: orbit the head, a control for every parameter, shader hot reload."""
     from .user_paths import output_file
@@ -77,7 +78,7 @@ def view(
     if not headless:
         check_display()  # before a long scene load
     scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
-                             environment, confine, shading)
+                             environment, confine, shading, look)
     window = open_window(dims, headless=headless, title=f"dermis - {scene.source}")
     try:
         viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size)

@@ -111,6 +111,7 @@ def load_scene(
     environment: str | Path | None = None,
     confine: str | Path | None = None,
     shading: str | None = None,
+    look: str | Path | None = None,
 ) -> Scene:
     """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
 
@@ -121,12 +122,18 @@ def load_scene(
     environment, and the files a glTF or OBJ refers to) must resolve inside, for scene files from
     someone else; the caller's own arguments (``source``, ``maps``, ``environment``) are not confined.
     ``shading`` names a look (params.SHADINGS: ``paper``, the default, or ``physical``); it overrides a
-    scene file's ``shading``, and a scene file's [techniques] override both.
+    scene file's ``shading``, and a scene file's [techniques] override both. ``look`` is a look file
+    (dermis.look), applied after everything a scene file says (a scene file's own ``look`` comes before
+    its [params] and [techniques]).
     Without ``units_per_meter`` from the caller or the scene file, a mesh file's units are estimated
     from the head's size (dermis.scene.units) and a notice says so.
     """
     notices: list[str] = []
     settings: dict = {"maps": [], "params": {}, "techniques": {}}
+    if look is not None:  # read (and checked) before the slow mesh load
+        from ..look import read_look
+
+        look = read_look(look)
     mesh_path = None
     if confine is not None:
         from ..user_paths import input_dir
@@ -183,10 +190,14 @@ def load_scene(
             lights = LIGHT_RIGS[preset_spec(preset).rig]
         if shading is not None or "shading" in settings:
             params.apply_shading(shading or settings["shading"])
+        if "look" in settings:
+            settings["look"].apply(params)
         for name, value in settings["params"].items():
             params[name] = value
         for name, on in settings["techniques"].items():
             params.set_technique(name, on)
+        if look is not None:
+            look.apply(params)
     except ParamError as exc:
         raise DermisError(f"{source or 'scene'}: {exc}") from None
     notices += missing_map_notices(loaded, params)

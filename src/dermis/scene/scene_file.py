@@ -24,7 +24,7 @@ MAX_SCENE_BYTES = 1 << 20  # a scene file is a few hundred bytes; a megabyte is 
 MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
 
 TOP_KEYS = ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
-            "params", "techniques", "skin", "shading")
+            "params", "techniques", "skin", "shading", "look")
 CAMERA_KEYS = ("view", "fov", "position", "target")
 LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "shadows", "space")
 MAP_KEYS = ("path", "color_space")
@@ -85,25 +85,26 @@ def _nesting_depth(text: str) -> int:
     return deepest
 
 
-def read_toml(path: Path) -> dict:
-    """The scene file's table: a regular file, UTF-8, valid TOML, of a sane size and depth."""
-    raw = read_capped(path, MAX_SCENE_BYTES, "scene file")
+def read_toml(path: Path, what: str = "scene file") -> dict:
+    """The file's table: a regular file, UTF-8, valid TOML, of a sane size and depth; ``what`` names
+    the kind of file in the errors."""
+    raw = read_capped(path, MAX_SCENE_BYTES, what)
     try:
         source = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise DermisError(f"{path}: line {line} is not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
-                          "save the scene file as UTF-8") from None
+                          f"save the {what} as UTF-8") from None
     if _nesting_depth(source) > MAX_NESTING:
-        raise DermisError(f"{path}: not a valid scene file (arrays or tables nested more than {MAX_NESTING} deep)")
+        raise DermisError(f"{path}: not a valid {what} (arrays or tables nested more than {MAX_NESTING} deep)")
     try:
         return tomllib.loads(source)
     except tomllib.TOMLDecodeError as exc:
-        raise DermisError(f"{path}: not a valid scene file ({exc})") from None
+        raise DermisError(f"{path}: not a valid {what} ({exc})") from None
     except RecursionError:
-        raise DermisError(f"{path}: not a valid scene file (arrays or tables nested too deep)") from None
+        raise DermisError(f"{path}: not a valid {what} (arrays or tables nested too deep)") from None
     except ValueError as exc:  # an integer past Python's 4,300-digit conversion limit
-        raise DermisError(f"{path}: not a valid scene file ({' '.join(str(exc).split())[:120]})") from None
+        raise DermisError(f"{path}: not a valid {what} ({' '.join(str(exc).split())[:120]})") from None
 
 
 def _light(entry, here: str) -> Light:
@@ -189,6 +190,10 @@ def scene_file_settings(path: Path, confine=None) -> dict:
         from ..optics.medium import medium_from_table
 
         settings["skin"] = medium_from_table(data["skin"], where("skin"))
+    if "look" in data:  # a look file (dermis.look): applied before this file's own [params] and [techniques]
+        from ..look import read_look
+
+        settings["look"] = read_look(file_path(data["look"], base, where("look"), confine))
     settings["params"] = table(data.get("params", {}), where("params"))
     settings["techniques"] = {name: boolean(on, where(f"techniques.{name[:40]}"))
                               for name, on in table(data.get("techniques", {}), where("techniques")).items()}

@@ -429,6 +429,36 @@ class Viewer:
         self.window.title = f"dermis - {scene.source}"
         self.changed()
 
+    def save_look(self, path) -> None:
+        """Write the parameters and switches as a look file (dermis.look) that `dermis render --look` renders
+        the same; a failure is shown, nothing half-written is left."""
+        from ..look import write_look
+
+        text = str(path or "").strip()
+        if not text:
+            self.status = "give the look file a name"
+            return
+        try:
+            written = write_look(Path(text).expanduser(), self.params, f"saved from the viewer, {self.renderer.scene.source}")
+        except (DermisError, OSError) as exc:
+            self.status = f"look not saved: {exc}"
+            return
+        self.status = f"saved look {written}"
+
+    def load_look(self, path) -> None:
+        """Apply a look file over the current parameters and switches; a bad file is shown, nothing changes."""
+        from ..look import read_look
+
+        text = str(path or "").strip()
+        try:
+            look = read_look(Path(text).expanduser())
+        except DermisError as exc:
+            self.status = f"look not loaded: {exc}"
+            return
+        look.apply(self.params)
+        self.status = f"loaded look {look.source}"
+        self.changed()
+
     def request_screenshot(self, path=None, with_ui: bool = False) -> None:
         """Save a PNG at the end of the next frame: the rendered image, or what the window shows (with_ui)."""
         if path is None:

@@ -79,6 +79,7 @@ class Panel:
         self.viewer = viewer
         self.path_text = ""
         self.filter_text = ""
+        self.look_text = "look.toml"
         # what the last draw submitted: (kind, name) -> screen rect (x0, y0, x1, y1); for hit tests and tests
         self.drawn: dict[tuple[str, str], tuple[float, float, float, float]] = {}
         self.combo_items: dict[str, tuple[str, ...]] = {}
@@ -143,8 +144,10 @@ class Panel:
             imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(RED, v.error)
             imgui.pop_text_wrap_pos()
-        if v.status:
+        if v.status:  # wrapped: a long path must not widen the panel's layout
+            imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(YELLOW, v.status)
+            imgui.pop_text_wrap_pos()
 
     def _view(self) -> None:
         v = self.viewer
@@ -331,6 +334,17 @@ class Panel:
             imgui.push_text_wrap_pos(0.0)
             imgui.text_colored(GREY, notice)
             imgui.pop_text_wrap_pos()
+        _, self.look_text = imgui.input_text("look file", self.look_text)
+        if imgui.is_item_hovered():
+            imgui.set_tooltip("a look file (.toml): every parameter and switch; `dermis render --look FILE` renders "
+                              "it the same, and a scene file takes it as look = \"FILE\"")
+        if imgui.button("save look"):
+            v.save_look(self.look_text)
+        self._record("look", "save")
+        imgui.same_line()
+        if imgui.button("load look"):
+            v.load_look(self.look_text)
+        self._record("look", "load")
         imgui.text_wrapped(f"shaders (hot reload): {v.shader_folder}")
         if v.reloads:
             imgui.text_colored(GREY, f"reloaded {v.reloads} time(s)")
