@@ -82,6 +82,10 @@ TECHNIQUE_DOCS = {
                          "(dermis.optics.gaussians) [d'Eon, Luebke & Enderton 2007]", [], "final"),
     "fxaa": ("speed", "luma l = sqrt(Y); dir = (-(l_nw + l_ne - l_sw - l_se), l_nw + l_sw - l_ne - l_se), scaled to at most 8 "
              "texels; two taps along dir, or four where their luma stays in the 3x3 range [Lottes 2009]", [], "final"),
+    "half-rate-diffuse": ("speed", "half-rate pass: L_d(q), vis_i(q), N_geom(q), d(q) at the 2x2 block centres q; full rate: "
+                          "L_d(p) = sum_k w_k L_d(q_k) / sum_k w_k, w_k = bilinear_k exp(-((d_k - d_p) / tau)^2) "
+                          "max(N_k . N_p, 0)^8, tau = 0.004 d_p + 2 (|dd/dx| + |dd/dy|); the most alike sample where "
+                          "sum w < 1e-4 [Kopf et al. 2007]", [], "diffuse"),
     "skin-albedo": ("physical", "albedo = Rd min(colourMap s, 1): Rd the skin's total diffuse reflectance from its coefficients "
                     "(the transport equation, dermis.optics), s = 1 / the colour map's 99th percentile per channel "
                     "(the pigment modulation the path tracer filters by)", [], "diffuse"),
@@ -128,6 +132,7 @@ def render_pictures(ctx=None) -> None:
                             ("sss-mask", "ts-mask")):
             write_png(IMAGES / f"{name}.png", renderer.render(layer=layer, pipeline="texture-space", ts_size=512)[..., :3])
     render_looks()
+    render_viewer_pictures()
     for preset in PRESETS:
         with Renderer(load_scene(preset=preset.name), size=(240, 240)) as renderer:
             write_png(IMAGES / f"preset-{preset.name}.png", renderer.render()[..., :3])
@@ -149,6 +154,30 @@ def render_looks() -> None:
             with Renderer(load_scene(source, preset="backlit", shading=shading), size=(320, 320)) as renderer:
                 tiles.append(renderer.render()[..., :3])
     write_png(IMAGES / "looks-backlit.png", np.concatenate(tiles, axis=1))
+
+
+def render_viewer_pictures() -> None:
+    """README: the viewer on the scan, and its compare mode (paper against physical under back light; the
+    default head's path-traced reference beside its real-time image), each with the panel, 1280x720."""
+    from dermis.viewer.app import Viewer, open_window
+    from dermis.viewer.compare_view import reference_side
+
+    source = LPS_SCENE if LPS_SCENE.exists() else None
+    shots = (("viewer.png", load_scene(source), None, None),
+             ("viewer-compare.png", load_scene(source, preset="backlit"), None, ("look", "split")),
+             ("viewer-reference.png", None, "head-back", ("reference", "side by side")))
+    for name, scene, canonical, compare in shots:
+        reference = reference_side(canonical) if canonical else None
+        with Viewer(open_window((1280, 720), headless=True), reference.scene if reference else scene,
+                    reference=reference) as viewer:
+            viewer.frame()
+            if canonical:
+                viewer.apply_shading("physical")  # the skin's own optics beside the path tracer
+            if compare is not None:
+                viewer.set_compare(compare[0], layout=compare[1], shading="physical")
+            viewer.frame()
+            viewer.frame()
+            write_png(IMAGES / name, viewer.window_pixels()[..., :3])
 
 
 def render_baked_real_head() -> None:

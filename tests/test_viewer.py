@@ -23,6 +23,7 @@ from dermis.params import LAYER_NAMES, PARAMETERS, PIPELINES, PRESET_NAMES, TECH
 
 SIZE = (640, 480)  # the panel is 430 wide: the head's image shows right of it
 IMAGE_XY = (560, 240)  # a point on the image, outside the panel
+TITLE_BAR = 24  # the panel's title bar covers what is scrolled under it
 runner = CliRunner()
 
 
@@ -58,6 +59,8 @@ def fresh(viewer):
     viewer.set_layer("final")
     viewer.reset_lights()
     viewer.set_target_fps(24.0)
+    viewer.set_compare("off", layout="split")
+    viewer.compare.divider = 0.5
     viewer.status = ""
     viewer.show_ui = True
     viewer.frame()
@@ -83,10 +86,10 @@ def scroll_into_view(v, key):
     """Wheel the panel (real ImGui scrolling) until the widget ``key`` is inside the window; its rect."""
     for _ in range(40):
         x0, y0, x1, y1 = v.panel.drawn[key]
-        if y0 >= 0 and y1 <= v.window.height:
+        if y0 >= TITLE_BAR and y1 <= v.window.height:
             return x0, y0, x1, y1
         v.mouse_position_event(100, v.window.height / 2, 0, 0)
-        v.mouse_scroll_event(0, 1 if y0 < 0 else -1)
+        v.mouse_scroll_event(0, 1 if y0 < TITLE_BAR else -1)
         v.frame()
     raise AssertionError(f"{key} never scrolled into view")
 
@@ -237,6 +240,115 @@ def test_a_look_saved_in_the_viewer_renders_the_same_from_the_command_line(fresh
     (tmp_path / "bad.toml").write_text("[params]\nrim_power = -1\n")
     fresh.load_look(tmp_path / "bad.toml")
     assert "look not loaded" in fresh.status and "rim_power" in fresh.status
+
+
+def _render_as_cli(tmp_path, name, w, h, *args):
+    from PIL import Image
+
+    out = tmp_path / f"{name}.png"
+    result = runner.invoke(app, ["render", "--size", f"{w}x{h}", "--out", str(out), *args])
+    assert result.exit_code == 0, result.output
+    return np.asarray(Image.open(out))
+
+
+def test_compare_split_shows_each_side_as_dermis_render_draws_it(fresh, tmp_path):
+    from dermis.viewer.compare_view import split_column
+
+    from dermis.viewer.compare_view import KINDS
+
+    # the panel's combo offers every kind but the reference, which needs a canonical scene
+    assert fresh.panel.combo_items["compare"] == tuple(k for k in KINDS if k != "reference")
+    fresh.set_compare("look", shading="physical", layout="split")  # what choosing in the combo calls
+    fresh.frame()
+    w, h = fresh.image_rect()[2:]
+    assert fresh.image.shape[:2] == (h, w)
+    paper = _render_as_cli(tmp_path, "paper", w, h)
+    physical = _render_as_cli(tmp_path, "physical", w, h, "--shading", "physical")
+    x = split_column(w, 0.5)
+    assert np.array_equal(fresh.image[:, :x, :3], paper[:, :x])
+    assert np.array_equal(fresh.image[:, x:, :3], physical[:, x:])
+    assert fresh.compare.labels == ("paper look", "physical look")
+    # dragging the divider moves it, without rendering again
+    renders = fresh.renders
+    divider = fresh.divider_x()
+    y = IMAGE_XY[1]
+    fresh.mouse_position_event(divider, y, 0, 0)
+    fresh.frame()
+    fresh.mouse_press_event(divider, y, fresh.window.mouse.left)
+    fresh.mouse_drag_event(divider - 40, y, -40, 0)
+    fresh.mouse_release_event(divider - 40, y, fresh.window.mouse.left)
+    fresh.frame()
+    assert fresh.renders == renders and fresh.compare.divider < 0.5
+    x = split_column(w, fresh.compare.divider)
+    assert np.array_equal(fresh.image[:, x:, :3], physical[:, x:]) and x < split_column(w, 0.5)
+    fresh.set_compare("off")
+    fresh.frame()
+    assert np.array_equal(fresh.image[..., :3], paper)
+
+
+def test_compare_side_by_side_technique_and_layer(fresh, tmp_path):
+    fresh.set_compare("technique", technique="rim", layout="side by side")
+    fresh.frame()
+    w, h = fresh.image_rect()[2:]
+    half = w // 2
+    assert fresh.image.shape[:2] == (h, 2 * half)
+    on = _render_as_cli(tmp_path, "on", half, h)
+    off = _render_as_cli(tmp_path, "off", half, h, "--disable", "rim")
+    assert np.array_equal(fresh.image[:, :half, :3], on) and np.array_equal(fresh.image[:, half:, :3], off)
+    assert fresh.compare.labels == ("rim on", "rim off")
+    fresh.set_compare("layer", layer="specular")
+    fresh.frame()
+    specular = _render_as_cli(tmp_path, "spec", half, h, "--layer", "specular")
+    assert np.array_equal(fresh.image[:, half:, :3], specular)
+    # what it cannot do is shown, not raised
+    fresh.set_compare("reference")
+    assert "canonical scene" in fresh.status and fresh.compare.kind == "layer"
+    fresh.set_compare("look file")
+    assert "load one first" in fresh.status
+    fresh.set_compare("off", layout="split")
+
+
+def test_compare_against_a_look_file(fresh, tmp_path):
+    from dermis.look import write_look
+
+    look = fresh.params.copy()
+    look["specular_intensity"] = 3.0
+    write_look(tmp_path / "shiny.toml", look)
+    fresh.load_compare_look(tmp_path / "shiny.toml")
+    fresh.frame()
+    assert fresh.compare.kind == "look file" and fresh.compare.labels[1].startswith("look ")
+    a, b = fresh.compare.images
+    assert changed(a, b)
+    fresh.set_compare("off")
+
+
+def test_compare_with_the_path_traced_reference_of_a_canonical_scene(tmp_path):
+    from dermis.reference.compare import coverage, flip_mean
+    from dermis.viewer.app import Viewer, open_window
+    from dermis.viewer.compare_view import reference_side
+
+    pytest.importorskip("flip_evaluator", reason="FLIP is the [reference] extra")
+    reference = reference_side("head-back")
+    with Viewer(open_window(SIZE, headless=True), reference.scene, reference=reference) as v:
+        v.frame()
+        v.set_compare("reference", layout="side by side")
+        v.frame()
+        h, w = reference.image.shape[:2]
+        assert v.image.shape[:2] == (h, 2 * w)
+        linear = v.renderer.render(v.params, encoding="linear", size=(w, h))
+        assert np.array_equal(v.image[:, :w, :3], reference.pixels(linear)[..., :3])
+        assert np.array_equal(v.image[:, w:, :3], reference.pixels(reference.image)[..., :3])
+        expected = flip_mean(linear, reference.image, coverage(reference.image))
+        assert v.compare.flip_mean == pytest.approx(expected, rel=1e-6) and 0.0 < expected < 1.0
+        assert ("compare", "flip_mean") in v.panel.drawn
+        v.set_compare(show_flip=True)
+        v.frame()
+        assert v.compare.labels[1] == "FLIP error" and changed(v.image[:, w:], reference.pixels(reference.image))
+        # orbiting does not move the reference's camera
+        image = v.image.copy()
+        drag(v, (560, 240), (80, 0))
+        v.frame()
+        assert np.array_equal(v.image, image)
 
 
 def test_the_look_buttons_switch_between_the_paper_and_the_physical_look(fresh):

@@ -26,6 +26,36 @@ def _missing_dependency(headless: bool) -> str | None:
     return None
 
 
+def _is_canonical(name: str) -> bool:
+    from .reference.scenes import is_canonical
+
+    return is_canonical(name)
+
+
+def _canonical_scene(name: str, sets, enable, disable, shading, look):
+    """A canonical scene as `dermis compare` renders it, and its stored reference for compare mode; the
+    flags that change parameters and switches apply over it."""
+    from .params import parse_assignment
+    from .viewer.compare_view import reference_side
+
+    reference = reference_side(name)
+    scene = reference.scene
+    if shading is not None:
+        scene.params.apply_shading(shading)
+    if look is not None:
+        from .look import read_look
+
+        read_look(look).apply(scene.params)
+    for name_value in sets or []:
+        key, value = parse_assignment(name_value)
+        scene.params[key] = value
+    for technique_name in enable or []:
+        scene.params.set_technique(technique_name, True)
+    for technique_name in disable or []:
+        scene.params.set_technique(technique_name, False)
+    return scene, reference
+
+
 @guarded
 def view(
     source: SceneArg = None,
@@ -50,7 +80,9 @@ def view(
     shading: ShadingOpt = None,
     look: LookOpt = None,
 ):
-    """Open the interactive viewer: orbit the head, a control for every parameter, shader hot reload."""
+    """Open the interactive viewer: orbit the head, a control for every parameter, compare mode, shader hot
+    reload. SOURCE may also be a canonical scene (e.g. head-back): compare mode then shows its path-traced
+    reference."""
     from .user_paths import output_file
     from .params import check_layer
     from .render.renderer import check_pipeline, check_ts_size
@@ -77,11 +109,15 @@ def view(
 
     if not headless:
         check_display()  # before a long scene load
-    scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
-                             environment, confine, shading, look)
+    reference = None
+    if source is not None and not source.exists() and _is_canonical(str(source)):
+        scene, reference = _canonical_scene(str(source), sets, enable, disable, shading, look)
+    else:
+        scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
+                                 environment, confine, shading, look)
     window = open_window(dims, headless=headless, title=f"dermis - {scene.source}")
     try:
-        viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size)
+        viewer = Viewer(window, scene, layer=layer, pipeline=pipeline, ts_size=ts_size, reference=reference)
     except BaseException:
         window.destroy()
         raise

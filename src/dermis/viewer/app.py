@@ -32,10 +32,12 @@ from ..render.renderer import Renderer, check_pipeline, check_ts_size
 from ..scene.camera import frame_box
 from ..scene.lights import LIGHT_RIGS
 from .adaptive import AdaptiveResolution
+from .compare_view import KINDS, LAYOUTS, CompareView, split_column
 from .camera import VIEW_ORDER, Orbit, drag_light, light_angles, light_vector
 from .hot_reload import ShaderWatcher, drop_programs
 from .panel import PANEL_WIDTH, Panel
 
+DIVIDER_GRAB = 6  # window pixels either side of compare mode's divider that grab it
 MIN_IMAGE_WIDTH = 64  # framebuffer pixels the panel must leave free, else the image takes the whole window
 NO_DISPLAY = "no display: use --headless, or run under a virtual X server (xvfb-run dermis view)"
 VIEW_KEYS = ("NUMBER_1", "NUMBER_2", "NUMBER_3", "NUMBER_4")  # front, left, right, back
@@ -141,6 +143,7 @@ class _Display:
         self.program["t_image"] = 0
         self.vao = ctx.vertex_array(self.program, [])
         self.texture = None
+        self.shown = (0, 0, 0, 0)  # where the image was last drawn: x, y from the top left, w, h (framebuffer px)
 
     def upload(self, image: np.ndarray) -> None:
         h, w = image.shape[:2]
@@ -163,6 +166,7 @@ class _Display:
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST) if exact else (moderngl.LINEAR, moderngl.LINEAR)
         bottom = buffer_size[1] - (y0 + bh)  # GL's viewport counts rows from the bottom
         self.ctx.viewport = (x0 + (bw - w) // 2, bottom + (bh - h) // 2, w, h)
+        self.shown = (x0 + (bw - w) // 2, y0 + (bh - h) - (bh - h) // 2, w, h)  # from the top left
         self.texture.use(location=0)
         self.vao.render(moderngl.TRIANGLES, vertices=3)
         self.ctx.viewport = (0, 0, *buffer_size)
@@ -181,8 +185,11 @@ class Viewer:
     """
 
     def __init__(self, window, scene, *, layer: str = "final", pipeline: str = "single-pass",
-                 ts_size: int | None = None, show_ui: bool = True):
+                 ts_size: int | None = None, show_ui: bool = True, reference=None):
         self.window = window
+        # a canonical scene's stored path-traced reference (compare_view.ReferenceSide), for compare mode
+        self.reference = reference
+        self.compare = CompareView()
         self.ctx = window.ctx
         self.keys = window.keys
         self.layer = check_layer(layer)
@@ -256,7 +263,9 @@ class Viewer:
         return str(shader_source.shader_dir())
 
     def _make_renderer(self, scene) -> Renderer:
-        renderer = Renderer(scene, size=self.image_rect()[2:], ctx=self.ctx)
+        extra = {} if self.reference is None else {"environment": self.reference.environment,
+                                                   "shadow_size": self.reference.shadow_size}
+        renderer = Renderer(scene, size=self.image_rect()[2:], ctx=self.ctx, **extra)
         renderer.profile = True  # pass times for the panel (costs a GPU sync per pass)
         return renderer
 
@@ -277,7 +286,10 @@ class Viewer:
         return left, 0, w - left, h
 
     def _image_aspect(self) -> float:
+        """The aspect the camera frames for: the image's, or one side's in a side-by-side comparison."""
         _, _, w, h = self.image_rect()
+        if self.compare.on and self.compare.layout == "side by side" and self.compare.kind != "reference":
+            w = max(1, w // 2)
         return w / h
 
     def _framed_orbit(self, spec) -> Orbit:
@@ -411,14 +423,18 @@ class Viewer:
         from ..scene.scene import load_scene
 
         text = (path or "").strip()
+        reference, self.reference = self.reference, None  # the reference belongs to the canonical scene
         try:
             scene = load_scene(Path(text).expanduser() if text else None)
             renderer = self._make_renderer(scene)
         except (DermisError, ParamError, OSError, ValueError) as exc:
+            self.reference = reference
             self.load_error = f"cannot load {text or 'the default head'}: {exc}"
             return
         self.renderer.release()
         self.renderer = renderer
+        if self.compare.kind == "reference":
+            self.compare.kind = "off"
         self._scene_lights = scene.lights
         self._camera_base = scene.camera
         self.orbit = self._framed_orbit(self._camera_base)
@@ -507,6 +523,10 @@ class Viewer:
         self._poke()
         if self._drag is not None or self._over_panel(x, y):
             return
+        divider = self.divider_x()
+        if button == self.window.mouse.left and divider is not None and abs(x - divider) <= DIVIDER_GRAB:
+            self._drag = ("divider", button)
+            return
         if button == self.window.mouse.left:
             self._drag = ("light" if modifiers.shift else "orbit", button)
         else:
@@ -519,6 +539,13 @@ class Viewer:
         if self._drag is None:
             return
         what = self._drag[0]
+        if what == "divider":
+            x0, _, w, _ = self._display.shown
+            scale = self._buffer_size()[0] / max(self.window.size[0], 1)
+            self.set_divider((x * scale - x0) / max(w, 1))
+            return
+        if self.compare.kind == "reference" and what in ("orbit", "pan"):
+            return  # the reference has one camera
         if what == "orbit":
             self.orbit.rotate(dx, dy)
         elif what == "pan":
@@ -577,7 +604,8 @@ class Viewer:
     @property
     def moving(self) -> bool:
         """The view, the key light or one of the panel's controls is being dragged now."""
-        return self._drag is not None or (self.show_ui and self.panel.active)
+        dragging = self._drag is not None and self._drag[0] != "divider"  # the divider only composes
+        return dragging or (self.show_ui and self.panel.active)
 
     def render_scene(self, moving: bool = False) -> None:
         """Render with the renderer (the one of ``dermis render``) and show the image; keep the last good one
@@ -590,8 +618,14 @@ class Viewer:
         try:
             full = self.image_rect()[2:]
             size = self.adaptive.size(full, moving)
-            image = renderer.render(self.params, layer=self.layer, pipeline=self.pipeline, ts_size=self.ts_size,
-                                    encoding="srgb", size=size)
+            if self.compare.kind == "reference":
+                image = self._render_against_reference()
+                full = size = image.shape[1], image.shape[0]  # the reference's own size: never "reduced"
+            elif self.compare.on:
+                image = self._render_pair(size)
+            else:
+                image = renderer.render(self.params, layer=self.layer, pipeline=self.pipeline, ts_size=self.ts_size,
+                                        encoding="srgb", size=size)
         except Exception as exc:  # a GLSL compile error above all: the viewer keeps running and shows it
             message = getattr(exc, "log", "") or str(exc).strip() or type(exc).__name__
             if message != self.error:
@@ -606,6 +640,97 @@ class Viewer:
             self.renders += 1
         self.render_ms = (time.perf_counter() - start) * 1000.0
         self.dirty = False
+
+    def _render_pair(self, size) -> np.ndarray:
+        """Both sides of compare mode from the same camera: each at the full size (split) or half the
+        width (side by side); kept, so dragging the divider only composes them again."""
+        w, h = size
+        if self.compare.layout == "side by side":
+            size = (max(1, w // 2), h)
+        sides = self.compare.sides(self.params, self.layer)
+        self.compare.images = tuple(
+            self.renderer.render(side.params, layer=side.layer, pipeline=self.pipeline, ts_size=self.ts_size,
+                                 encoding="srgb", size=size) for side in sides)
+        self.compare.labels = tuple(side.label for side in sides)
+        return self.compare.compose()
+
+    def _render_against_reference(self) -> np.ndarray:
+        """This configuration at the reference's camera and size, beside the path tracer's image (or its
+        FLIP map against this), both at one exposure."""
+        ref = self.reference
+        self.renderer.scene.camera = self._camera_base  # the reference's camera, not the orbit
+        linear = self.renderer.render(self.params, layer=self.layer, pipeline=self.pipeline, ts_size=self.ts_size,
+                                      encoding="linear", size=ref.size)
+        try:
+            mean, error_map = ref.flip(linear)
+        except DermisError as exc:  # FLIP is the [reference] extra
+            mean, error_map = None, None
+            self.status = str(exc)
+        self.compare.flip_mean = mean
+        flip_side = self.compare.show_flip and error_map is not None
+        self.compare.labels = (f"real time ({self.layer})", "FLIP error" if flip_side else "path traced")
+        self.compare.images = (ref.pixels(linear), error_map if flip_side else ref.pixels(ref.image))
+        return self.compare.compose()
+
+    def set_compare(self, kind: str | None = None, *, layout: str | None = None, shading: str | None = None,
+                    technique: str | None = None, layer: str | None = None, show_flip: bool | None = None) -> None:
+        """Change what compare mode shows (compare_view.KINDS); a choice it cannot make is shown, not raised."""
+        from ..params import check_layer, shading as shading_spec, technique as technique_spec
+
+        c = self.compare
+        try:
+            if kind is not None:
+                if kind not in KINDS:
+                    raise DermisError(f"compare mode '{kind}': choose one of {', '.join(KINDS)}")
+                if kind == "reference" and self.reference is None:
+                    raise DermisError("compare with the reference: open a canonical scene (dermis view head-back; "
+                                      "`dermis info` lists them)")
+                if kind == "look file" and c.look is None:
+                    raise DermisError("compare with a look file: load one first")
+            if layout is not None and layout not in LAYOUTS:
+                raise DermisError(f"compare layout '{layout}': choose {' or '.join(LAYOUTS)}")
+            shading = shading_spec(shading).name if shading is not None else None
+            technique = technique_spec(technique).name if technique is not None else None
+            layer = check_layer(layer) if layer is not None else None
+        except (DermisError, ParamError) as exc:
+            self.status = str(exc)
+            return
+        for name, value in (("kind", kind), ("layout", layout), ("shading", shading), ("technique", technique),
+                            ("layer", layer), ("show_flip", show_flip)):
+            if value is not None:
+                setattr(c, name, value)
+        if c.kind == "reference":
+            self.status = "compared at the reference's camera and size: orbiting waits until compare is off"
+        self.changed()
+
+    def load_compare_look(self, path) -> None:
+        """Read a look file for compare mode's other side and show it."""
+        from ..look import read_look
+
+        try:
+            self.compare.look = read_look(Path(str(path or "").strip()).expanduser())
+        except DermisError as exc:
+            self.status = f"look not loaded: {exc}"
+            return
+        self.compare.look_path = self.compare.look.source
+        self.set_compare("look file")
+
+    def set_divider(self, fraction: float) -> None:
+        """Move the split's divider (a fraction of the image's width); no render, the sides are kept."""
+        from .compare_view import MAX_DIVIDER, MIN_DIVIDER
+
+        self.compare.divider = min(MAX_DIVIDER, max(MIN_DIVIDER, float(fraction)))
+        if self.compare.on and len(self.compare.images) == 2 and self.image is not None:
+            self.image = self.compare.compose()
+            self._display.upload(self.image)
+
+    def divider_x(self) -> float | None:
+        """Where the split's divider is drawn, in window coordinates; None when there is none."""
+        if not self.compare.on or self.compare.layout != "split" or self.image is None:
+            return None
+        x, _, w, _ = self._display.shown
+        column = split_column(self.image.shape[1], self.compare.divider)
+        return (x + w * column / self.image.shape[1]) * self.window.size[0] / max(self._buffer_size()[0], 1)
 
     def frame(self) -> None:
         """One frame: re-render if anything changed, draw the image and the panel, swap."""

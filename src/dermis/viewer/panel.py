@@ -13,10 +13,12 @@ from dataclasses import dataclass
 
 from imgui_bundle import imgui
 
-from ..params import LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, SECTIONS, SHADINGS, TECHNIQUES, Parameter
+from ..params import (LAYER_NAMES, LAYERS, PARAMETERS, PIPELINES, PRESETS, SECTIONS, SHADING_NAMES, SHADINGS,
+                      TECHNIQUES, Parameter)
 from ..render.texture_space import MAX_TS_SIZE, MIN_TS_SIZE
 from .adaptive import MAX_TARGET_FPS
 from .camera import VIEW_ORDER
+from .compare_view import KIND_DOCS, KINDS, LAYOUTS
 
 PANEL_WIDTH = 430
 LABEL_WIDTH = 170  # room right of each slider for the parameter's name
@@ -80,6 +82,7 @@ class Panel:
         self.path_text = ""
         self.filter_text = ""
         self.look_text = "look.toml"
+        self.compare_look_text = "look.toml"
         # what the last draw submitted: (kind, name) -> screen rect (x0, y0, x1, y1); for hit tests and tests
         self.drawn: dict[tuple[str, str], tuple[float, float, float, float]] = {}
         self.combo_items: dict[str, tuple[str, ...]] = {}
@@ -121,11 +124,13 @@ class Panel:
         self._status()
         self._view()
         self._light()
+        self._compare()
         self._sections()
         self._scene()
         imgui.pop_item_width()
         self.active = imgui.is_any_item_active()
         imgui.end()
+        self._compare_overlay()
 
     def _status(self) -> None:
         v = self.viewer
@@ -238,6 +243,71 @@ class Panel:
             imgui.set_tooltip("back to the scene's own lights")
         imgui.same_line()
         imgui.text_colored(GREY, f"key: {key.type}, {key.space} space; {len(v.renderer.scene.lights)} lights")
+
+    def _compare(self) -> None:
+        """Compare mode: what the other side shows, the layout, and against the reference its FLIP."""
+        v = self.viewer
+        c = v.compare
+        if not imgui.collapsing_header("Compare", imgui.TreeNodeFlags_.default_open):
+            return
+        kinds = tuple(k for k in KINDS if k != "reference" or v.reference is not None)
+        kind = self._combo("compare", kinds, c.kind, KIND_DOCS)
+        self._record("compare", "kind")
+        if kind is not None:
+            v.set_compare(kind)
+        if not c.on:
+            return
+        layout = self._combo("layout", LAYOUTS, c.layout)
+        if layout is not None:
+            v.set_compare(layout=layout)
+        if c.kind == "look":
+            chosen = self._combo("other look", SHADING_NAMES, c.shading)
+            if chosen is not None:
+                v.set_compare(shading=chosen)
+        elif c.kind == "technique":
+            chosen = self._combo("switched", tuple(t.name for t in TECHNIQUES), c.technique,
+                                 {t.name: t.doc for t in TECHNIQUES})
+            if chosen is not None:
+                v.set_compare(technique=chosen)
+        elif c.kind == "layer":
+            chosen = self._combo("other layer", LAYER_NAMES, c.layer, {layer.name: layer.doc for layer in LAYERS})
+            if chosen is not None:
+                v.set_compare(layer=chosen)
+        elif c.kind == "reference":
+            changed, on = imgui.checkbox("FLIP map", c.show_flip)
+            self._record("compare", "flip")
+            if changed:
+                v.set_compare(show_flip=on)
+            shown = "-" if c.flip_mean is None else f"{c.flip_mean:.4f}"
+            imgui.text(f"HDR-FLIP against the path tracer: {shown}")
+            self._record("compare", "flip_mean")
+        if c.kind != "reference":  # a look file to compare with: loading it switches to "look file"
+            _, self.compare_look_text = imgui.input_text("other look file", self.compare_look_text)
+            imgui.same_line()
+            if imgui.button("compare"):
+                v.load_compare_look(self.compare_look_text)
+            self._record("compare", "load_look")
+        if c.layout == "split":
+            imgui.text_colored(GREY, "drag the divider on the image to move it")
+
+    def _compare_overlay(self) -> None:
+        """The divider and each side's label, over the image (under the panel)."""
+        v = self.viewer
+        c = v.compare
+        if not c.on or v.image is None:
+            return
+        draw = imgui.get_background_draw_list()
+        scale = v.window.size[0] / max(v.window.buffer_size[0], 1)
+        x, y, w, h = (value * scale for value in v._display.shown)
+        white, shadow = imgui.get_color_u32(imgui.ImVec4(1, 1, 1, 0.9)), imgui.get_color_u32(imgui.ImVec4(0, 0, 0, 0.7))
+        divider = v.divider_x()
+        middle = divider if divider is not None else x + w / 2
+        if divider is not None:
+            draw.add_line(imgui.ImVec2(divider, y), imgui.ImVec2(divider, y + h), white, 2.0)
+        left, right = c.labels
+        for text_, tx in ((left, x + 8), (right, middle + 8)):
+            draw.add_text(imgui.ImVec2(tx + 1, y + 9), shadow, text_)
+            draw.add_text(imgui.ImVec2(tx, y + 8), white, text_)
 
     def _sections(self) -> None:
         """The parameters and technique switches, a collapsible header per section of the table
