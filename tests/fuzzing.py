@@ -612,10 +612,28 @@ def _scene_perturb(rng: random.Random, data: dict, workdir: Path) -> str:
     """Change the scene dict in place; returns the mutation's label."""
     parameters, techniques, _ = _dermis_names()
     keys = ["mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
-            "params", "techniques"]
+            "params", "techniques", "look"]
     what = rng.choice(["wrong-type", "wrong-type", "wrong-type-nested", "wrong-type-nested", "unknown-key",
                        "long-path", "missing-file", "mesh-is-dir", "null-byte", "camera-degenerate", "param-edge",
-                       "light-edge", "map-is-dir", "bad-color-space"])
+                       "light-edge", "map-is-dir", "bad-color-space", "look-file"])
+    if what == "look-file":  # a look file the scene names (dermis.look): its own tables perturbed
+        look: dict = {}
+        choice = rng.choice(["params", "techniques", "shading", "unknown", "missing", "not-toml"])
+        if choice == "params":
+            p = rng.choice(parameters)
+            look["params"] = {p.name: rng.choice([junk(rng), p.max + 1.0, float("nan"), [0.5, 0.5]])}
+        elif choice == "techniques":
+            look["techniques"] = {rng.choice(techniques).name: junk(rng)}
+        elif choice == "shading":
+            look["shading"] = rng.choice(["glossy", "", junk(rng)])
+        elif choice == "unknown":
+            look[rng.choice(["colour", "lights", "mesh"])] = 1
+        if choice == "not-toml":
+            (workdir / "look.toml").write_bytes(rng.choice([b"[params\n", b"\xff\xfe", b"x = = 1\n"]))
+        elif choice != "missing":
+            (workdir / "look.toml").write_text(toml_document(look))
+        data["look"] = "look.toml"
+        return f"scene/look-{choice}"
     if what == "wrong-type":
         data[rng.choice(keys)] = junk(rng)
     elif what == "wrong-type-nested":
