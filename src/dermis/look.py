@@ -72,30 +72,28 @@ def _toml_value(value) -> str:
     return repr(float(value))
 
 
+def _by_section(entries, current: dict, value_text) -> list[str]:
+    """Lines ``name = value`` of a table's entries, under a comment per section; changed values marked."""
+    lines = []
+    for section in SECTIONS:
+        members = [e for e in entries if e.section == section.name]
+        if members:
+            lines.append(f"# {section.title}")
+        for e in members:
+            mark = "  # changed" if current[e.name] != e.default else ""
+            lines.append(f"{e.name} = {value_text(current[e.name])}{mark}")
+    return lines
+
+
 def look_text(params: Params, comment: str = "") -> str:
     """A look file holding every parameter and switch of ``params``, grouped by the table's sections;
     values that differ from the default say so."""
-    lines = [f"# dermis look{': ' + comment if comment else ''}",
-             "# every parameter and technique switch; `dermis render --look FILE`, or `look = \"FILE\"` in a scene file",
-             "", "[params]"]
-    values = params.values()
-    for section in SECTIONS:
-        entries = [p for p in PARAMETERS if p.section == section.name]
-        if entries:
-            lines.append(f"# {section.title}")
-        for p in entries:
-            mark = "  # changed" if values[p.name] != p.default else ""
-            lines.append(f"{p.name} = {_toml_value(values[p.name])}{mark}")
-    lines += ["", "[techniques]"]
-    switches = params.techniques()
-    for section in SECTIONS:
-        entries = [t for t in TECHNIQUES if t.section == section.name]
-        if entries:
-            lines.append(f"# {section.title}")
-        for t in entries:
-            mark = "  # changed" if switches[t.name] != t.default else ""
-            lines.append(f"{t.name} = {'true' if switches[t.name] else 'false'}{mark}")
-    return "\n".join(lines) + "\n"
+    return "\n".join([
+        f"# dermis look{': ' + comment if comment else ''}",
+        "# every parameter and technique switch; `dermis render --look FILE`, or `look = \"FILE\"` in a scene file",
+        "", "[params]", *_by_section(PARAMETERS, params.values(), _toml_value),
+        "", "[techniques]", *_by_section(TECHNIQUES, params.techniques(), lambda on: "true" if on else "false"),
+    ]) + "\n"
 
 
 def write_look(path, params: Params, comment: str = "") -> Path:

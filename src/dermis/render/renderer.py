@@ -187,6 +187,17 @@ def check_pipeline(pipeline: str) -> str:
     return pipeline
 
 
+def check_screen_technique(name: str, on: bool, pipeline: str, visibility: bool, does: str, needs: str) -> None:
+    """A technique that works on the screen's visibility buffer refuses, in one line, what it cannot do:
+    the texture-space pipeline (which does its work in UV space) and forward shading."""
+    if on and pipeline != "single-pass":
+        raise DermisError(f"{name} {does} and the texture-space pipeline works in UV space: use one "
+                          f"(--disable {name}, or --pipeline single-pass)")
+    if on and not visibility:
+        raise DermisError(f"{name} needs the visibility buffer ({needs}): not with forward shading or a mesh "
+                          "too large for its tables")
+
+
 def check_ts_size(ts_size: int) -> int:
     if not MIN_TS_SIZE <= int(ts_size) <= MAX_TS_SIZE:
         raise DermisError(f"--ts-size {ts_size} is out of range [{MIN_TS_SIZE}, {MAX_TS_SIZE}]")
@@ -747,19 +758,11 @@ class Renderer:
         cull = ctx.DEPTH_TEST if self.scene.mesh.double_sided else ctx.DEPTH_TEST | ctx.CULL_FACE
         visibility = self.visibility_buffer and self._vertex_table is not None  # no tables: too big a mesh
         separable_sss = params.enabled("separable-sss") and layer in ("final", "diffuse-blurred")
-        if separable_sss and pipeline != "single-pass":
-            raise DermisError("separable-sss blurs on screen and the texture-space pipeline blurs in UV space: "
-                              "use one (--disable separable-sss, or --pipeline single-pass)")
-        if separable_sss and not visibility:
-            raise DermisError("separable-sss needs the visibility buffer (it shades the light to blur apart once "
-                              "per pixel): not with forward shading or a mesh too large for its tables")
+        check_screen_technique("separable-sss", separable_sss, pipeline, visibility,
+                               "blurs on screen", "it shades the light to blur apart once per pixel")
         half_rate = params.enabled("half-rate-diffuse")
-        if half_rate and pipeline != "single-pass":
-            raise DermisError("half-rate-diffuse shades the diffuse on screen and the texture-space pipeline in UV "
-                              "space: use one (--disable half-rate-diffuse, or --pipeline single-pass)")
-        if half_rate and not visibility:
-            raise DermisError("half-rate-diffuse needs the visibility buffer (it shades the diffuse from its triangle "
-                              "ids): not with forward shading or a mesh too large for its tables")
+        check_screen_technique("half-rate-diffuse", half_rate, pipeline, visibility,
+                               "shades the diffuse on screen", "it shades the diffuse from its triangle ids")
         if visibility:
             hdr = self._shade_visibility_buffer(targets, defines | ({"SEPARABLE_SSS"} if separable_sss else set()),
                                                 cull, separable_sss, half_rate)
