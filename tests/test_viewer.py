@@ -351,6 +351,24 @@ def test_compare_with_the_path_traced_reference_of_a_canonical_scene(tmp_path):
         assert np.array_equal(v.image, image)
 
 
+def test_view_compare_flag_starts_in_compare_mode(tmp_path):
+    from PIL import Image
+
+    shot = tmp_path / "compare.png"
+    result = runner.invoke(app, ["view", "--headless", "--size", "200x150", "--compare", "look:physical",
+                                 "--compare-layout", "side-by-side", "--screenshot", str(shot)])
+    assert result.exit_code == 0, result.output
+    image = np.asarray(Image.open(shot))
+    assert image.shape == (150, 200, 3)
+    paper = _render_as_cli(tmp_path, "paper", 100, 150)
+    physical = _render_as_cli(tmp_path, "physical", 100, 150, "--shading", "physical")
+    assert np.array_equal(image[:, :100], paper) and np.array_equal(image[:, 100:], physical)
+    for bad, fragment in (("reference", "canonical scene"), ("technique:rimm", "did you mean 'rim'"),
+                          ("look-file:missing.toml", "not found"), ("sideways", "--compare sideways")):
+        result = runner.invoke(app, ["view", "--headless", "--compare", bad])
+        assert result.exit_code == 2 and fragment in result.output and "Traceback" not in result.output, result.output
+
+
 def test_the_look_buttons_switch_between_the_paper_and_the_physical_look(fresh):
     from dermis.params import SHADING_NAMES
 

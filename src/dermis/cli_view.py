@@ -56,6 +56,40 @@ def _canonical_scene(name: str, sets, enable, disable, shading, look):
     return scene, reference
 
 
+def _compare_choice(text: str | None, layout: str, source):
+    """(kind, options, look file) of --compare, checked before the scene loads; None without it."""
+    from .params import check_layer, shading, technique
+    from .viewer.compare_view import LAYOUTS
+
+    layout = layout.replace("-", " ")
+    if layout not in LAYOUTS:
+        raise DermisError(f"--compare-layout {layout}: choose split or side-by-side")
+    if text is None:
+        return None
+    kind, _, choice = text.partition(":")
+    kind = kind.strip().replace("-", " ")
+    options: dict = {"layout": layout}
+    if kind == "look":
+        options["shading"] = shading(choice or "physical").name
+    elif kind == "technique" and choice:
+        options["technique"] = technique(choice).name
+    elif kind == "layer" and choice:
+        options["layer"] = check_layer(choice)
+    elif kind == "look file" and choice:
+        from .look import read_look
+
+        read_look(choice)  # checked now, before the window and the scene
+        return kind, options, Path(choice)
+    elif kind == "reference" and not choice:
+        if source is None or source.exists() or not _is_canonical(str(source)):
+            raise DermisError("--compare reference: open a canonical scene (e.g. dermis view head-back; "
+                              "`dermis info` lists them)")
+    else:
+        raise DermisError(f"--compare {text}: give look[:paper|physical], technique:NAME, layer:NAME, "
+                          "look-file:PATH or reference")
+    return kind, options, None
+
+
 @guarded
 def view(
     source: SceneArg = None,
@@ -79,6 +113,10 @@ def view(
     confine: ConfineOpt = None,
     shading: ShadingOpt = None,
     look: LookOpt = None,
+    compare: Annotated[Optional[str], typer.Option(
+        "--compare", help="start in compare mode: look[:paper|physical], technique:NAME, layer:NAME, "
+                          "look-file:PATH, or reference (a canonical scene's path-traced image)")] = None,
+    compare_layout: Annotated[str, typer.Option("--compare-layout", help="split | side-by-side")] = "split",
 ):
     """Open the interactive viewer: orbit the head, a control for every parameter, compare mode, shader hot
     reload. SOURCE may also be a canonical scene (e.g. head-back): compare mode then shows its path-traced
@@ -102,6 +140,7 @@ def view(
             frames = 1
     if headless and frames is None:
         frames = 1
+    compare_args = _compare_choice(compare, compare_layout, source)
     missing = _missing_dependency(headless)
     if missing:
         raise DermisError(f"the viewer needs the optional package {missing}: {INSTALL}")
@@ -122,4 +161,12 @@ def view(
         window.destroy()
         raise
     with viewer:
+        if compare_args is not None:
+            kind, options, look_file = compare_args
+            if look_file is not None:
+                viewer.load_compare_look(look_file)
+            else:
+                viewer.set_compare(kind, **options)
+            if viewer.compare.kind != kind:  # what the viewer refused, it says in its status
+                raise DermisError(f"--compare {compare}: {viewer.status}")
         viewer.run(frames=frames, screenshot=screenshot, with_ui=with_ui)
