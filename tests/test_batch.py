@@ -199,6 +199,37 @@ def test_environment_rotation_turns_the_light_around(tmp_path):
     assert rows[0.0]["hashes"]["final"] != rows[90.0]["hashes"]["final"]
 
 
+def test_a_look_axis_renders_each_look_as_dermis_render_does(tmp_path):
+    from PIL import Image
+    from typer.testing import CliRunner
+
+    from dermis.cli import app
+    from dermis.look import write_look
+    from dermis.params import Params
+
+    oily = Params()
+    oily["specular_intensity"] = 2.0
+    write_look(tmp_path / "oily.toml", oily)
+    (tmp_path / "matte.toml").write_text("[techniques]\nspecular = false\nenv-specular = false\n")
+    job = parse_job({"scenes": ["default"], "size": "48x48", "sweep": {"axes": {"look": ["oily.toml", "matte.toml"]}}},
+                    tmp_path / "job.toml")
+    rows = {Path(r["settings"]["look"]).name: r for r in run(job, tmp_path / "out", workers=1).rows}
+    assert all(r["status"] == "ok" for r in rows.values()), [r["error"] for r in rows.values()]
+    for name, row in rows.items():
+        expected = tmp_path / f"{name}.png"
+        result = CliRunner().invoke(app, ["render", "--look", str(tmp_path / name), "--size", "48x48",
+                                          "--out", str(expected)])
+        assert result.exit_code == 0, result.output
+        got = np.asarray(Image.open(tmp_path / "out" / row["outputs"]["final"]))
+        assert np.array_equal(got, np.asarray(Image.open(expected)))
+    assert rows["oily.toml"]["hashes"]["final"] != rows["matte.toml"]["hashes"]["final"]
+    # a bad look file stops the job as it is read, in one line naming the file
+    (tmp_path / "bad.toml").write_text("[params]\nspecular_power = -3\n")
+    with pytest.raises(DermisError, match="bad.toml.*specular_power") as info:
+        parse_job({"sweep": {"axes": {"look": ["bad.toml"]}}}, tmp_path / "job.toml")
+    assert "\n" not in str(info.value)
+
+
 def test_ctrl_c_stops_cleanly_and_a_rerun_goes_on(tmp_path):
     """SIGINT to `dermis batch` mid-run: exit 130, a manifest of whole rows whose outputs all exist;
     the rerun renders only the rest."""

@@ -19,7 +19,8 @@
 
 An axis is a list of values (product: every combination; zip: the i-th of each, all equally long;
 random: one of the list each draw) or, for ``random``, a ``{ min = , max = }`` range drawn uniformly.
-Axes: ``shading``, ``preset``, ``view``, ``pipeline``, ``size``, ``environment`` (a file), ``light.azimuth``,
+Axes: ``shading``, ``preset``, ``view``, ``pipeline``, ``size``, ``environment`` (a file), ``look`` (a look
+file, dermis.look: applied after ``shading`` and before ``set.``/``technique.``), ``light.azimuth``,
 ``light.elevation``, ``light.intensity``, ``camera.azimuth`` and ``camera.elevation`` (an orbit around the
 framed view's target, degrees), ``environment.rotation`` (degrees about the up axis), ``set.NAME``,
 ``technique.NAME``. An item is a scene and one
@@ -116,7 +117,7 @@ def _check_value(axis: str, value, where: str):
         from ..cli_common import parse_size
 
         return "x".join(str(v) for v in parse_size(text(value, where)))
-    if axis == "environment":
+    if axis in ("environment", "look"):  # files, resolved against the job's folder in parse_job
         return text(value, where)
     if axis == "light.azimuth":
         return number(value, where, -360.0, 360.0)
@@ -143,7 +144,7 @@ def _check_value(axis: str, value, where: str):
 
 
 def _check_axis_name(axis: str, where: str) -> str:
-    fixed = (*_CHOICES, "size", "environment", "light.azimuth", "light.elevation", "light.intensity",
+    fixed = (*_CHOICES, "size", "environment", "look", "light.azimuth", "light.elevation", "light.intensity",
              "camera.azimuth", "camera.elevation", "environment.rotation")
     if axis in fixed or (axis.startswith("set.") and axis[4:] in _PARAMETERS) or \
             (axis.startswith("technique.") and axis[10:] in _TECHNIQUES):
@@ -216,6 +217,12 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
         for e in job.axes["environment"]:
             if not Path(e).exists():
                 raise DermisError(f"{where} sweep.axes.environment: {e}: not found")
+    if "look" in axes:  # look files (dermis.look), relative to the job, each read and checked now
+        from ..look import read_look
+
+        job.axes["look"] = [str((base / f).resolve()) for f in axes["look"]]
+        for f in job.axes["look"]:
+            read_look(f)
     return job
 
 

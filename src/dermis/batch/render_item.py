@@ -34,6 +34,7 @@ class ItemRenderer:
         self.job, self.out_dir, self.worker = job, Path(out_dir), worker
         self._scenes: dict = {}
         self._environments: dict = {}
+        self._looks: dict = {}
 
     def _renderer(self, source: str):
         if source not in self._scenes:
@@ -58,6 +59,14 @@ class ItemRenderer:
                 raise DermisError(f"{path}: environment.rotation turns an equirectangular .hdr/.exr; a baked "
                                   "folder's cubes cannot be turned (give the image it was baked from)")
         return self._environments[key]
+
+    def _look(self, path: str):
+        """A look file of the job, read once per worker."""
+        if path not in self._looks:
+            from ..look import read_look
+
+            self._looks[path] = read_look(path)
+        return self._looks[path]
 
     def render(self, item: Item) -> dict:
         """Render ``item`` and write its outputs; a row for the manifest (status failed, with the one-line
@@ -88,6 +97,8 @@ class ItemRenderer:
             lights = LIGHT_RIGS[preset_spec(settings["preset"]).rig]
         if "shading" in settings:
             params.apply_shading(settings["shading"])
+        if "look" in settings:
+            self._look(settings["look"]).apply(params)
         for name, value in settings.items():
             if name.startswith("set."):
                 params[name[4:]] = value
