@@ -236,6 +236,10 @@ def test_a_look_saved_in_the_viewer_renders_the_same_from_the_command_line(fresh
     assert changed(before, fresh.image)
     click(fresh, ("look", "load"))
     assert "loaded look" in fresh.status and np.array_equal(fresh.image, before)
+    # a folder that is not there: shown, nothing written
+    fresh.save_look(tmp_path / "missing" / "look.toml")
+    assert "look not saved" in fresh.status and "does not exist" in fresh.status
+    assert not (tmp_path / "missing").exists()
     # a bad file: shown, nothing changes
     (tmp_path / "bad.toml").write_text("[params]\nrim_power = -1\n")
     fresh.load_look(tmp_path / "bad.toml")
