@@ -367,6 +367,8 @@ def test_view_compare_flag_starts_in_compare_mode(tmp_path):
     paper = _render_as_cli(tmp_path, "paper", 100, 150)
     physical = _render_as_cli(tmp_path, "physical", 100, 150, "--shading", "physical")
     assert np.array_equal(image[:, :100], paper) and np.array_equal(image[:, 100:], physical)
+    result = runner.invoke(app, ["view", "head-back", "--headless", "--preset", "backlit"])
+    assert result.exit_code == 2 and "--preset would not match" in result.output
     for bad, fragment in (("reference", "canonical scene"), ("technique:rimm", "did you mean 'rim'"),
                           ("look-file:missing.toml", "not found"), ("sideways", "--compare sideways")):
         result = runner.invoke(app, ["view", "--headless", "--compare", bad])

@@ -150,6 +150,14 @@ def view(
         check_display()  # before a long scene load
     reference = None
     if source is not None and not source.exists() and _is_canonical(str(source)):
+        fixed = [flag for flag, value in (("--map", maps), ("--uv-origin", uv_origin),
+                                          ("--units-per-meter", units_per_meter), ("--view", view),
+                                          ("--preset", preset), ("--environment", environment),
+                                          ("--confine", confine)) if value]
+        if fixed:
+            raise DermisError(f"{source} is a canonical scene, set up as its path-traced reference was: "
+                              f"{', '.join(fixed)} would not match it (--set, --enable, --disable, --shading and "
+                              "--look apply)")
         scene, reference = _canonical_scene(str(source), sets, enable, disable, shading, look)
     else:
         scene = scene_from_flags(source, maps, uv_origin, units_per_meter, view, sets, enable, disable, preset,
