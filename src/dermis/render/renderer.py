@@ -48,7 +48,8 @@ TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's loo
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
 # later frames reuse (map packs, the dilation map), which the floor must not spoil.
-FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post_blur.frag", "post_output.frag"})
+FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post_blur.frag", "post_fxaa.frag",
+                            "post_output.frag"})
 
 
 SAMPLE_COUNTS = (0, 1, 2, 4, 8, 16)  # MSAA sample counts GL drivers take
