@@ -4,7 +4,6 @@ renderer and in the path tracer), and that the diffusion passes follow the profi
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import replace
 
 import numpy as np
@@ -81,7 +80,6 @@ def test_diffusion_passes_follow_the_profile_across_the_edge(ctx, mode):
             assert (response[dark, 0] > response[dark, 2]).all()  # red reaches furthest into the shadow
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mitsuba") is None, reason="needs Mitsuba 3 ([reference] extra)")
 def test_the_path_tracer_sees_the_blade_shadow_and_not_the_blade():
     from dermis.reference.mitsuba_scene import render_reference
 

@@ -229,7 +229,6 @@ def test_profile_json():
 
 
 def test_profile_table_and_plot(tmp_path):
-    pytest.importorskip("matplotlib")
     plot = tmp_path / "profile.png"
     result = runner.invoke(app, ["profile", "--plot", str(plot)])
     assert result.exit_code == 0, result.output

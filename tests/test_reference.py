@@ -25,7 +25,10 @@ runner = CliRunner()
 
 
 def _needs(module: str):
-    return pytest.importorskip(module, reason=f"{module} is not installed (pip install -e '.[reference]')")
+    """A [reference] module the test uses: part of the [test] extra, so missing it fails the test."""
+    import importlib
+
+    return importlib.import_module(module)
 
 
 # --- the dipole albedo ---------------------------------------------------------------------------
@@ -224,9 +227,7 @@ def comparisons():
     _needs("flip_evaluator")
     out = {}
     for name in ("sphere-front", "head-side", "sphere-back", "head-back", "slab-back"):
-        path = cmp.stored_reference_path(name)
-        if not path.exists():
-            pytest.skip(f"{path} is missing: run scripts/make_references.py")
+        path = cmp.stored_reference_path(name)  # shipped with the package: missing is a failure
         out[name] = cmp.compare(scenes.build(name).scene, cmp.read_reference(path, name), frames=0, name=name)
     return out
 
@@ -286,8 +287,6 @@ def test_compare_without_the_reference_file_is_one_clear_error(tmp_path):
 def test_compare_cli_json_and_pictures(tmp_path):
     _needs("flip_evaluator")
     _needs("matplotlib")
-    if not cmp.stored_reference_path("sphere-side").exists():
-        pytest.skip("no stored reference for sphere-side")
     result = runner.invoke(app, ["compare", "sphere-side", "--modes", "lambert,lambert+sss", "--json", "--frames", "1",
                                  "--out-dir", str(tmp_path)])
     assert result.exit_code == 0, result.output

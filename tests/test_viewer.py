@@ -12,14 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
-pytest.importorskip("moderngl_window", reason="the viewer extra is not installed: pip install -e '.[viewer]'")
-pytest.importorskip("imgui_bundle", reason="the viewer extra is not installed: pip install -e '.[viewer]'")
-
-from typer.testing import CliRunner  # noqa: E402
-
-from dermis.cli import app  # noqa: E402
-from dermis.params import LAYER_NAMES, PARAMETERS, PIPELINES, PRESET_NAMES, TECHNIQUES  # noqa: E402
+from dermis.cli import app
+from dermis.params import LAYER_NAMES, PARAMETERS, PIPELINES, PRESET_NAMES, TECHNIQUES
 
 SIZE = (640, 480)  # the panel is 430 wide: the head's image shows right of it
 IMAGE_XY = (560, 240)  # a point on the image, outside the panel
@@ -331,7 +327,6 @@ def test_compare_with_the_path_traced_reference_of_a_canonical_scene(tmp_path):
     from dermis.viewer.app import Viewer, open_window
     from dermis.viewer.compare_view import reference_side
 
-    pytest.importorskip("flip_evaluator", reason="FLIP is the [reference] extra")
     reference = reference_side("head-back")
     with Viewer(open_window(SIZE, headless=True), reference.scene, reference=reference) as v:
         v.frame()
