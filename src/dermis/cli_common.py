@@ -136,12 +136,18 @@ def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, vi
         shading_spec(shading)
     scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
                        preset=preset, environment=environment, confine=confine, shading=shading, look=look)
-    for name, value in assignments:
-        scene.params[name] = value
-    for name in enable or []:
-        scene.params.set_technique(name, True)
-    for name in disable or []:
-        scene.params.set_technique(name, False)
+    apply_param_flags(scene.params, assignments, enable, disable)
     for line in scene.notices:
         notice(line)
     return scene
+
+
+def apply_param_flags(params, assignments, enable=None, disable=None) -> None:
+    """--set (parsed: (name, value) pairs), then --enable and --disable, over ``params``: the flags
+    come after everything a scene file or a look says."""
+    for name, value in assignments:
+        params[name] = value
+    for name in enable or []:
+        params.set_technique(name, True)
+    for name in disable or []:
+        params.set_technique(name, False)

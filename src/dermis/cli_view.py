@@ -35,24 +35,25 @@ def _is_canonical(name: str) -> bool:
 def _canonical_scene(name: str, sets, enable, disable, shading, look):
     """A canonical scene as `dermis compare` renders it, and its stored reference for compare mode; the
     flags that change parameters and switches apply over it."""
-    from .params import parse_assignment
+    from .cli_common import apply_param_flags
+    from .params import parse_assignment, technique
     from .viewer.compare_view import reference_side
 
+    assignments = [parse_assignment(s) for s in sets or []]  # checked before the scene is built
+    for technique_name in (enable or []) + (disable or []):
+        technique(technique_name)
+    the_look = None
+    if look is not None:
+        from .look import read_look
+
+        the_look = read_look(look)
     reference = reference_side(name)
     scene = reference.scene
     if shading is not None:
         scene.params.apply_shading(shading)
-    if look is not None:
-        from .look import read_look
-
-        read_look(look).apply(scene.params)
-    for name_value in sets or []:
-        key, value = parse_assignment(name_value)
-        scene.params[key] = value
-    for technique_name in enable or []:
-        scene.params.set_technique(technique_name, True)
-    for technique_name in disable or []:
-        scene.params.set_technique(technique_name, False)
+    if the_look is not None:
+        the_look.apply(scene.params)
+    apply_param_flags(scene.params, assignments, enable, disable)
     return scene, reference
 
 

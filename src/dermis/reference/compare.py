@@ -250,6 +250,15 @@ def realtime_scene(scene, medium=SKIN1, environment: str = "none"):
     return replace(scene, maps=maps, params=params)
 
 
+def realtime_side(scene, meta: dict):
+    """(scene, environment, medium) of the real-time side against a reference made with ``meta``: the
+    scene as :func:`realtime_scene` gives it, and a black environment where the reference has none."""
+    medium = MEDIA.get(meta.get("medium", SKIN1.name), SKIN1)
+    environment = meta.get("environment", "none")
+    return (realtime_scene(scene, medium, environment), black_environment() if environment == "none" else None,
+            medium)
+
+
 @dataclass
 class ModeResult:
     mode: str
@@ -346,11 +355,8 @@ def compare(scene, reference, modes=None, *, frames: int = 5, timing_size=None, 
         reference = Reference(np.asarray(reference, np.float32), {})
     meta = dict(reference.meta)
     target = reference.image
-    medium = MEDIA.get(meta.get("medium", SKIN1.name), SKIN1)
-    environment = meta.get("environment", "none")
     h, w = target.shape[:2]
-    rt = realtime_scene(scene, medium, environment)
-    env = black_environment() if environment == "none" else None
+    rt, env, medium = realtime_side(scene, meta)
     mask = coverage(target)
     halves = reference.halves
     timing_size = tuple(int(v) for v in (timing_size or (w, h)))

@@ -669,7 +669,7 @@ class Viewer:
         self.compare.flip_mean = mean
         flip_side = self.compare.show_flip and error_map is not None
         self.compare.labels = (f"real time ({self.layer})", "FLIP error" if flip_side else "path traced")
-        self.compare.images = (ref.pixels(linear), error_map if flip_side else ref.pixels(ref.image))
+        self.compare.images = (ref.pixels(linear), error_map if flip_side else ref.reference_pixels)
         return self.compare.compose()
 
     def set_compare(self, kind: str | None = None, *, layout: str | None = None, shading: str | None = None,
@@ -712,7 +712,6 @@ class Viewer:
         except DermisError as exc:
             self.status = f"look not loaded: {exc}"
             return
-        self.compare.look_path = self.compare.look.source
         self.set_compare("look file")
 
     def set_divider(self, fraction: float) -> None:

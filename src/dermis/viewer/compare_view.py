@@ -10,6 +10,7 @@ against A, with the mean in the panel).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -48,7 +49,6 @@ class CompareView:
     shading: str = "physical"
     technique: str = "sss"
     layer: str = "diffuse"
-    look_path: str = ""
     look: object = None  # the read look file (dermis.look.Look)
     show_flip: bool = False  # reference: side B is the FLIP map of A against the reference
     flip_mean: float | None = None  # reference: HDR-FLIP of A against it over its covered pixels
@@ -126,6 +126,11 @@ class ReferenceSide:
     def size(self) -> tuple[int, int]:
         return self.image.shape[1], self.image.shape[0]
 
+    @cached_property
+    def reference_pixels(self) -> np.ndarray:
+        """The reference as the comparison shows it (made once)."""
+        return self.pixels(self.image)
+
     def pixels(self, linear: np.ndarray) -> np.ndarray:
         """A linear image as the comparison shows it: times the shared exposure, sRGB, opaque."""
         from ..reference.compare import to_png_pixels
@@ -148,12 +153,8 @@ def reference_side(name: str) -> ReferenceSide:
     """The canonical scene ``name`` and its stored reference, set up as `dermis compare` sets them."""
     from ..reference import compare as cmp
     from ..reference import scenes
-    from ..reference.skin_media import MEDIA, SKIN1
 
     canonical = scenes.build(name)
     reference = cmp.read_reference(cmp.stored_reference_path(name), name)
-    medium = MEDIA.get(reference.meta.get("medium", SKIN1.name), SKIN1)
-    environment = reference.meta.get("environment", "none")
-    scene = cmp.realtime_scene(canonical.scene, medium, environment)
-    cubes = cmp.black_environment() if environment == "none" else None
+    scene, cubes, _ = cmp.realtime_side(canonical.scene, reference.meta)
     return ReferenceSide(name, scene, cubes, canonical.shadow_size, reference.image, cmp.display_scale(reference.image))

@@ -370,10 +370,11 @@ class Panel:
             if i % 2:
                 imgui.same_line(column)
             on = v.params.enabled(t.name)
-            if on != t.default:  # switched from its default: marked
+            marked = on != t.default  # switched from its default: marked
+            if marked:
                 imgui.push_style_color(imgui.Col_.frame_bg, CHANGED)
             changed, on = imgui.checkbox(t.name, on)
-            if v.params.enabled(t.name) != t.default:
+            if marked:
                 imgui.pop_style_color()
             self._record("technique", t.name)
             if imgui.is_item_hovered():
