@@ -246,7 +246,8 @@ LAYERS: tuple[Layer, ...] = (
     Layer("rim", "the rim light"),
     Layer("ao", "the ambient-occlusion factor (data)", data=True),
     Layer("shadow", "the shadow-map visibility of the key light as the diffuse sees it, per channel (data; "
-                    "with shadow-penumbra, red reaches furthest into the shadow)", data=True),
+                    "with shadow-penumbra, red reaches furthest into the shadow; with half-rate-diffuse, the "
+                    "specular's sharp shadow, upsampled: the diffuse's is inside its light)", data=True),
     Layer("normals", "the shading normal in world space, encoded n*0.5+0.5 (data)", data=True),
     Layer("distance", "the distance from the eye to the surface, metres; 0 where nothing is (data)", data=True),
     Layer("uv", "the texture coordinate, u and v in red and green (data; at a silhouette a pixel whose centre "
