@@ -264,19 +264,37 @@ def test_skin_albedo(ctx):
     np.testing.assert_allclose(gpu[:, :3], rd * np.minimum(color * scale, 1.0), rtol=1e-5, atol=1e-7)
 
 
-def test_skin_albedo_is_the_compare_harness_albedo():
-    """The shader's Rd x min(colour x scale, 1) with the renderer's scale is the harness's Rd x m; and on a
-    map that already is Rd x m (the harness's), it changes nothing."""
-    from dermis.reference.skin_media import albedo_modulation, pigment_scale, realtime_albedo_map
+def _linear_frame(scene, ctx):
+    with Renderer(scene, size=(64, 64), ctx=ctx) as renderer:
+        return renderer.render(encoding="linear")
 
-    head = load_scene(None)
-    color = head.maps["color"]
-    from dermis.images import srgb_to_linear, to_unit_float
 
-    linear = srgb_to_linear(to_unit_float(color.data))[..., :3]
-    rd = SKIN1.realtime_albedo
-    shader = rd * np.minimum(linear * pigment_scale(color), 1.0)
-    np.testing.assert_allclose(shader, rd * albedo_modulation(color), rtol=1e-5, atol=1e-6)
-    harness = realtime_albedo_map(color, SKIN1)
-    again = rd * np.minimum(harness.data * pigment_scale(harness), 1.0)
-    np.testing.assert_allclose(again, harness.data, rtol=2e-3, atol=2e-4)
+def test_skin_albedo_renders_the_compare_harness_albedo(ctx):
+    """The physical look on the scene's own colour map renders what the compare harness renders with its
+    albedo map Rd x m (skin_media.realtime_albedo_map) and skin-albedo off: the renderer hands the shader
+    the medium's Rd and the colour map's pigment scale, and the shader's min(colour x scale, 1) is the
+    harness's m. And on the harness's map, which already is Rd x m, skin-albedo changes nothing (compare's
+    physical mode renders it so)."""
+    from dermis.reference.skin_media import realtime_albedo_map
+
+    scene = load_scene(preset="three-point", shading="physical")
+    assert scene.params.enabled("skin-albedo")
+    shader = _linear_frame(scene, ctx)
+    harness_maps = {**scene.maps, "color": realtime_albedo_map(scene.maps["color"], SKIN1)}
+    off = scene.params.copy()
+    off.set_technique("skin-albedo", False)
+    harness = _linear_frame(replace(scene, maps=harness_maps, params=off), ctx)
+    harness_on = _linear_frame(replace(scene, maps=harness_maps), ctx)
+    raw_map = _linear_frame(replace(scene, params=off), ctx)  # the colour map itself as the albedo
+
+    covered = shader[..., 3] > 0.999
+    assert covered.mean() > 0.2
+
+    def per_channel(image):
+        return image[..., :3][covered].sum(axis=0)
+
+    for other in (harness, harness_on):
+        # per channel within 1 % (the dipole's Rd in the renderer puts green and blue 12-18 % off)
+        np.testing.assert_allclose(per_channel(other), per_channel(shader), rtol=0.01)
+        assert np.abs(other - shader)[..., :3][covered].max() < 0.01  # texture filtering and half floats
+    assert np.abs(per_channel(raw_map) / per_channel(shader) - 1).max() > 0.3  # the test sees an albedo change
