@@ -1,4 +1,5 @@
-"""Shared fixtures: one GL context per session, the real head's paths, golden-image checks."""
+"""Shared fixtures: one GL context per session, the default head as files, the real head's paths, golden-image
+checks."""
 
 from __future__ import annotations
 
@@ -45,6 +46,35 @@ def lps_paths():
         "specular": LPS / "Map-SPEC.jpg",
         "height": LPS / "Infinite-Level_02_Disp_NoSmoothUV-4096.jpg",
     }
+
+
+@pytest.fixture(scope="session")
+def head_files(tmp_path_factory):
+    """The embedded default head as the files a user brings: a GLB mesh (glTF's top-left UVs), a PNG per map
+    and a scene file naming them with relative paths. Tests of loading and of the command line that need a
+    head file but not the scan's own textures use it, so they run everywhere (the scan lives outside the
+    project, in ../shared)."""
+    import numpy as np
+    import trimesh
+
+    from dermis.images import write_png
+    from dermis.scene.default_head import build_default_head
+
+    folder = tmp_path_factory.mktemp("default-head")
+    mesh, maps = build_default_head(texture_size=128)
+    uv = np.c_[mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]]  # trimesh keeps OBJ's bottom-left v and flips it for glTF
+    glb = folder / "head.glb"
+    glb.write_bytes(trimesh.Trimesh(mesh.positions, mesh.indices, vertex_normals=mesh.normals, process=False,
+                                    visual=trimesh.visual.TextureVisuals(uv=uv)).export(file_type="glb"))
+    paths = {"mesh": glb}
+    lines = ['mesh = "head.glb"', "units_per_meter = 1.0", "[maps]"]
+    for kind, image in maps.items():
+        paths[kind] = folder / f"{kind}.png"
+        write_png(paths[kind], image.data[..., 0] if image.data.shape[2] == 1 else image.data)
+        lines.append(f'{kind} = {{ path = "{kind}.png", color_space = "{image.color_space}" }}')
+    paths["scene"] = folder / "head.toml"
+    paths["scene"].write_text("\n".join(lines) + "\n")
+    return paths
 
 
 @pytest.fixture(scope="session")

@@ -356,21 +356,28 @@ def test_camera_placed_on_the_head_centre(tmp_path):
 
 # --- units --------------------------------------------------------------------------------------------
 
-def test_units_are_estimated_and_announced_for_the_real_head(lps_paths):
-    scene = load_scene(lps_paths["mesh"], uv_origin="bottom-left")
-    assert 17.0 < scene.units_per_meter < 23.0  # the scan's own: 19.861 (1 unit = 5.035 cm)
+@pytest.mark.parametrize("source, units", [("default", 1.0), ("lee-perry-smith", 19.861)])
+def test_units_are_estimated_and_announced(request, source, units):
+    """A mesh file without units gets them estimated from the head's size, with a notice; given units are kept.
+    The default head's file (modelled in metres) always; the scan (1 unit = 5.035 cm) where ../shared has it."""
+    mesh = request.getfixturevalue("head_files" if source == "default" else "lps_paths")["mesh"]
+    uv_origin = None if source == "default" else "bottom-left"
+    scene = load_scene(mesh, uv_origin=uv_origin)
+    assert scene.units_per_meter == pytest.approx(units, rel=0.15)
     assert any("estimated from the head's size" in n and "--units-per-meter" in n for n in scene.notices)
-    given = load_scene(lps_paths["mesh"], uv_origin="bottom-left", units_per_meter=19.861)
-    assert given.units_per_meter == 19.861 and not any("estimated" in n for n in given.notices)
+    given = load_scene(mesh, uv_origin=uv_origin, units_per_meter=units)
+    assert given.units_per_meter == units and not any("estimated" in n for n in given.notices)
 
 
 @pytest.mark.parametrize("scale", [0.001, 1.0, 100.0])
-def test_units_estimate_follows_the_scale(lps_paths, scale):
+def test_units_estimate_follows_the_scale(scale):
+    from dermis.scene.default_head import build_default_head
     from dermis.scene.units import estimate_units_per_meter
 
-    mesh, _ = load_mesh(lps_paths["mesh"])
+    mesh, _ = build_default_head(texture_size=16)
     units = estimate_units_per_meter(mesh.positions * scale)
-    assert units == pytest.approx(19.861 * scale, rel=0.1)
+    assert units == pytest.approx(estimate_units_per_meter(mesh.positions) * scale, rel=1e-6)
+    assert units == pytest.approx(scale, rel=0.1)  # modelled in metres
 
 
 def test_units_estimate_of_the_default_head():
@@ -381,9 +388,9 @@ def test_units_estimate_of_the_default_head():
     assert estimate_units_per_meter(mesh.positions) == pytest.approx(1.0, rel=0.1)  # modelled in metres
 
 
-def test_empty_masks_are_not_written(tmp_path, lps_paths):
+def test_empty_masks_are_not_written(tmp_path, head_files):
     out = tmp_path / "masks"
-    cli_error("bake", "masks", lps_paths["mesh"], "--out-dir", out, "--size", "64", "--rays", "4",
+    cli_error("bake", "masks", head_files["mesh"], "--out-dir", out, "--size", "64", "--rays", "4",
               "--units-per-meter", "0.02", match="both masks came out empty")
     assert not (out / "ear-mask.png").exists() and not (out / "nose-mask.png").exists()
 

@@ -42,11 +42,11 @@ def test_info_json_lists_the_one_table():
     assert "final" in [layer["name"] for layer in data["layers"]]
 
 
-def test_render_real_head_png_and_exr(tmp_path, lps_scene_file):
+def test_render_a_scene_file_png_and_exr(tmp_path, head_files):
     png, exr = tmp_path / "head.png", tmp_path / "head.exr"
-    result = run("render", lps_scene_file, "--size", "96x64", "--out", png)
+    result = run("render", head_files["scene"], "--size", "96x64", "--out", png)
     assert result.exit_code == 0, result.output
-    result = run("render", lps_scene_file, "--size", "96x64", "--out", exr)
+    result = run("render", head_files["scene"], "--size", "96x64", "--out", exr)
     assert result.exit_code == 0, result.output
     from dermis.images import linear_to_srgb, read_exr, read_image
 
@@ -58,10 +58,10 @@ def test_render_real_head_png_and_exr(tmp_path, lps_scene_file):
     assert hdr.max() > 0.2 and ldr.std() > 10  # something lit is in the picture
 
 
-def test_set_changes_the_render(tmp_path, lps_scene_file):
+def test_set_changes_the_render(tmp_path, head_files):
     a, b = tmp_path / "a.png", tmp_path / "b.png"
-    assert run("render", lps_scene_file, "--size", "64x64", "--out", a).exit_code == 0
-    assert run("render", lps_scene_file, "--size", "64x64", "--out", b, "--set", "exposure=1").exit_code == 0
+    assert run("render", head_files["scene"], "--size", "64x64", "--out", a).exit_code == 0
+    assert run("render", head_files["scene"], "--size", "64x64", "--out", b, "--set", "exposure=1").exit_code == 0
     from dermis.images import read_image
 
     before, after = read_image(a).astype(int), read_image(b).astype(int)
@@ -89,19 +89,19 @@ def test_set_changes_the_render(tmp_path, lps_scene_file):
         (["--out", "/nonexistent/dir/head.png"], ["/nonexistent/dir", "does not exist"]),
     ],
 )
-def test_bad_flags_give_one_line_and_no_file(tmp_path, monkeypatch, lps_scene_file, args, fragments):
+def test_bad_flags_give_one_line_and_no_file(tmp_path, monkeypatch, head_files, args, fragments):
     monkeypatch.chdir(tmp_path)
     default_out = ["--out", str(tmp_path / "x.png")] if "--out" not in args else []
-    result = run("render", lps_scene_file, "--size", "32x32", *default_out, *args)
+    result = run("render", head_files["scene"], "--size", "32x32", *default_out, *args)
     assert_user_error(result, *fragments)
     assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("name, content", [("truncated.glb", None), ("garbage.glb", b"not a gltf file at all"),
                                            ("empty.obj", b"")])
-def test_bad_mesh_files_leave_no_output(tmp_path, lps_paths, name, content):
+def test_bad_mesh_files_leave_no_output(tmp_path, head_files, name, content):
     path = tmp_path / name
-    path.write_bytes(lps_paths["mesh"].read_bytes()[:50_000] if content is None else content)
+    path.write_bytes(head_files["mesh"].read_bytes()[:50_000] if content is None else content)
     out = tmp_path / "out.png"
     result = run("render", path, "--size", "32x32", "--out", out)
     assert_user_error(result, str(path))
@@ -113,10 +113,10 @@ def _subprocess(args, env=None):
                           env={**os.environ, **(env or {})}, timeout=120)
 
 
-def test_no_gl_gives_install_hint_not_traceback(tmp_path, lps_scene_file):
+def test_no_gl_gives_install_hint_not_traceback(tmp_path, head_files):
     # glvnd with no EGL vendor library is exactly a machine without Mesa's EGL
     out = tmp_path / "x.png"
-    proc = _subprocess(["render", lps_scene_file, "--size", "32x32", "--out", out],
+    proc = _subprocess(["render", head_files["scene"], "--size", "32x32", "--out", out],
                        env={"__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")})
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and "libegl1" in proc.stderr

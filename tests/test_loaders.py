@@ -1,4 +1,5 @@
-"""Mesh and scene loading: the real head, OBJ variants, conventions, and bad input."""
+"""Mesh and scene loading: head files (the default head's always, the real scan's where ../shared has it), OBJ
+variants, conventions, and bad input."""
 
 from __future__ import annotations
 
@@ -30,11 +31,18 @@ def test_real_head_counts_and_axes(lps_paths):
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5)
 
 
-def test_real_head_uv_convention_against_raw_accessor(lps_paths):
+def _head_mesh_file(request, source):
+    """The default head's GLB (always), or the scan's (where ../shared has it)."""
+    return request.getfixturevalue("head_files" if source == "default" else "lps_paths")["mesh"]
+
+
+@pytest.mark.parametrize("source", ["default", "lee-perry-smith"])
+def test_uv_convention_against_raw_accessor(request, source):
     """bottom-left: internal (top-left) v = 1 - raw v; top-left keeps the raw value."""
-    raw = _raw_gltf_uvs(lps_paths["mesh"])
-    flipped, _ = load_mesh(lps_paths["mesh"], "bottom-left")
-    kept, _ = load_mesh(lps_paths["mesh"], "top-left")
+    path = _head_mesh_file(request, source)
+    raw = _raw_gltf_uvs(path)
+    flipped, _ = load_mesh(path, "bottom-left")
+    kept, _ = load_mesh(path, "top-left")
     np.testing.assert_allclose(flipped.uvs[:, 0], raw[:, 0], atol=1e-6)
     np.testing.assert_allclose(flipped.uvs[:, 1], 1.0 - raw[:, 1], atol=1e-6)
     np.testing.assert_allclose(kept.uvs, raw, atol=1e-6)
@@ -60,8 +68,9 @@ def test_real_head_lips_land_on_red_texels(lps_paths):
     assert redness(mouth) > redness(forehead) * 1.1
 
 
-def test_tangents_are_orthonormal_and_follow_u(lps_paths):
-    mesh, _ = load_mesh(lps_paths["mesh"], "bottom-left")
+@pytest.mark.parametrize("source", ["default", "lee-perry-smith"])
+def test_tangents_are_orthonormal_and_follow_u(request, source):
+    mesh, _ = load_mesh(_head_mesh_file(request, source), "top-left" if source == "default" else "bottom-left")
     t = mesh.tangents
     np.testing.assert_allclose(np.linalg.norm(t[:, :3], axis=1), 1.0, atol=1e-4)
     assert np.abs((t[:, :3] * mesh.normals).sum(axis=1)).max() < 1e-4
@@ -129,8 +138,8 @@ def test_bad_meshes_raise_one_clear_error(tmp_path, name, content, message):
     assert str(path) in str(info.value) and "\n" not in str(info.value)
 
 
-def test_truncated_and_corrupt_glb(tmp_path, lps_paths):
-    data = lps_paths["mesh"].read_bytes()
+def test_truncated_and_corrupt_glb(tmp_path, head_files):
+    data = head_files["mesh"].read_bytes()
     truncated = tmp_path / "truncated.glb"
     truncated.write_bytes(data[: len(data) // 3])
     corrupt = tmp_path / "corrupt.glb"
@@ -141,32 +150,32 @@ def test_truncated_and_corrupt_glb(tmp_path, lps_paths):
         assert str(path) in str(info.value)
 
 
-def test_missing_files_and_unknown_kind(tmp_path, lps_paths):
+def test_missing_files_and_unknown_kind(tmp_path, head_files):
     with pytest.raises(DermisError, match="not found"):
         load_mesh(tmp_path / "nope.glb")
     with pytest.raises(DermisError, match="unknown map kind"):
         MapRequest.parse("colour=x.png")
     with pytest.raises(DermisError, match="does not exist"):
-        load_scene(lps_paths["mesh"], maps=[MapRequest("color", tmp_path / "missing.png")])
+        load_scene(head_files["mesh"], maps=[MapRequest("color", tmp_path / "missing.png")])
     bad = tmp_path / "broken.png"
     bad.write_bytes(b"\x89PNG\r\n\x1a\n" + b"\x00" * 20)
     with pytest.raises(DermisError, match="not a readable image"):
-        load_scene(lps_paths["mesh"], maps=[MapRequest("color", bad)])
+        load_scene(head_files["mesh"], maps=[MapRequest("color", bad)])
 
 
-def test_scene_file_with_relative_paths(tmp_path, lps_paths):
+def test_scene_file_with_relative_paths(tmp_path, head_files):
     import shutil
 
-    shutil.copy(lps_paths["mesh"], tmp_path / "head.glb")
-    shutil.copy(lps_paths["color"], tmp_path / "albedo.jpg")
+    shutil.copy(head_files["mesh"], tmp_path / "head.glb")
+    shutil.copy(head_files["color"], tmp_path / "albedo.png")
     (tmp_path / "scene.toml").write_text(
-        'mesh = "head.glb"\nuv_origin = "bottom-left"\nunits_per_meter = 19.861\n'
-        '[maps]\ncolor = "albedo.jpg"\n[camera]\nview = "left"\n'
+        'mesh = "head.glb"\nuv_origin = "top-left"\nunits_per_meter = 1.25\n'
+        '[maps]\ncolor = "albedo.png"\n[camera]\nview = "left"\n'
         '[[lights]]\ntype = "point"\nposition = [0, 10, 10]\nintensity = 3\n'
         "[params]\nspecular_power = 60\n[techniques]\nspecular = false\n"
     )
     scene = load_scene(tmp_path / "scene.toml")
-    assert scene.units_per_meter == pytest.approx(19.861)
+    assert scene.units_per_meter == pytest.approx(1.25)
     assert scene.camera.view == "left" and scene.lights[0].type == "point"
     assert scene.params["specular_power"] == 60 and not scene.params.enabled("specular")
     assert scene.maps["color"].color_space == "srgb"
@@ -186,10 +195,10 @@ def test_scene_file_with_relative_paths(tmp_path, lps_paths):
         ("mesh = 'head.glb'\n[[lights]]\ndirection = [0, 0, 1]\nintensity = 'x'\n", "intensity: expected a number"),
     ],
 )
-def test_bad_scene_files(tmp_path, lps_paths, body, message):
+def test_bad_scene_files(tmp_path, head_files, body, message):
     import shutil
 
-    shutil.copy(lps_paths["mesh"], tmp_path / "head.glb")
+    shutil.copy(head_files["mesh"], tmp_path / "head.glb")
     (tmp_path / "scene.toml").write_text(body)
     with pytest.raises(DermisError, match=message):
         load_scene(tmp_path / "scene.toml")
