@@ -1,4 +1,5 @@
-"""`dermis bake scene` end to end on the real head, small: maps, a scene file that renders, glowing ears."""
+"""`dermis bake scene` end to end, small: maps, a scene file that renders, glowing ears. On the default head's
+files (always) and on the real head (where ../shared has the scan)."""
 
 from __future__ import annotations
 
@@ -8,18 +9,25 @@ from typer.testing import CliRunner
 
 from dermis.cli import app
 
+HEADS = {  # the fixture with the head's files, its UV origin and units
+    "default": ("head_files", "top-left", "1"),
+    "lee-perry-smith": ("lps_paths", "bottom-left", "19.861"),
+}
 
-@pytest.fixture(scope="module")
-def baked(lps_paths, tmp_path_factory):
+
+@pytest.fixture(scope="module", params=list(HEADS))
+def baked(request, tmp_path_factory):
     import os
     import time
 
+    fixture, uv_origin, units = HEADS[request.param]
+    paths = request.getfixturevalue(fixture)
     out = tmp_path_factory.mktemp("baked")
     previous = os.environ.get("DERMIS_CACHE")
     os.environ["DERMIS_CACHE"] = str(out / "cache")  # a cold cache of our own
-    args = ["bake", "scene", str(lps_paths["mesh"]), "--out-dir", str(out), "--uv-origin", "bottom-left",
-            "--units-per-meter", "19.861", "--size", "128", "--rays", "16",
-            "--map", f"color={lps_paths['color']}", "--map", f"normal={lps_paths['normal']}"]
+    args = ["bake", "scene", str(paths["mesh"]), "--out-dir", str(out), "--uv-origin", uv_origin,
+            "--units-per-meter", units, "--size", "128", "--rays", "16",
+            "--map", f"color={paths['color']}", "--map", f"normal={paths['normal']}"]
     start = time.perf_counter()
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
@@ -31,11 +39,12 @@ def baked(lps_paths, tmp_path_factory):
 
 
 def test_bake_scene_writes_every_map_and_a_scene_file(baked):
-    out, *_ = baked
+    out, args, _ = baked
     for name in ("normal", "normal-blurred", "color-saturated", "ao", "ear-mask", "nose-mask", "perspiration"):
         assert (out / f"{name}.png").is_file(), name
     text = (out / "scene.toml").read_text()
-    assert 'uv_origin = "bottom-left"' in text and "units_per_meter = 19.861" in text and "ear-mask" in text
+    uv_origin, units = (args[args.index(flag) + 1] for flag in ("--uv-origin", "--units-per-meter"))
+    assert f'uv_origin = "{uv_origin}"' in text and f"units_per_meter = {units}" in text and "ear-mask" in text
 
 
 def test_baked_scene_back_lit_from_the_side_glows_at_the_ear(baked, ctx):
