@@ -13,6 +13,7 @@ from rich.console import Console
 from rich.markup import escape
 
 from .errors import DermisError
+from .settings import flag_switches
 
 err = Console(stderr=True, highlight=False)
 out = Console(highlight=False)
@@ -121,33 +122,19 @@ SamplesOpt = Annotated[int, typer.Option("--samples", help="MSAA samples (0 = of
 def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, view=None, sets=None, enable=None,
                      disable=None, preset=None, environment=None, confine=None, shading=None, look=None):
     """The scene the scene flags describe, each flag checked before the (slow) load; notices printed."""
-    from .params import parse_assignment, preset as preset_spec, technique
     from .scene.scene import MapRequest, load_scene
 
     requests = [MapRequest.parse(m) for m in maps or []]
-    assignments = [parse_assignment(s) for s in sets or []]
-    for name in (enable or []) + (disable or []):
-        technique(name)
-    if preset is not None:
-        preset_spec(preset)
-    if shading is not None:
-        from .params import shading as shading_spec
-
-        shading_spec(shading)
     scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
-                       preset=preset, environment=environment, confine=confine, shading=shading, look=look)
-    apply_param_flags(scene.params, assignments, enable, disable)
+                       preset=preset, environment=environment, confine=confine, shading=shading, look=look,
+                       values=set_values(sets), switches=flag_switches(enable, disable))
     for line in scene.notices:
         notice(line)
     return scene
 
 
-def apply_param_flags(params, assignments, enable=None, disable=None) -> None:
-    """--set (parsed: (name, value) pairs), then --enable and --disable, over ``params``: the flags
-    come after everything a scene file or a look says."""
-    for name, value in assignments:
-        params[name] = value
-    for name in enable or []:
-        params.set_technique(name, True)
-    for name in disable or []:
-        params.set_technique(name, False)
+def set_values(sets) -> dict:
+    """--set NAME=VALUE flags as a table of values, each checked (the last of a name wins)."""
+    from .params import parse_assignment
+
+    return dict(parse_assignment(s) for s in sets or [])

@@ -32,13 +32,11 @@ def _load(name: str, preset: str | None = None, view: str | None = None):
     if scenes.is_canonical(name):
         canonical = scenes.build(name)
         scene = canonical.scene
-        if preset is not None:
-            from .params import preset as preset_spec
-            from .scene.lights import LIGHT_RIGS
+        if preset is not None:  # layered as for any scene: under the scene's own values
+            from .settings import RenderSettings, layered_params, preset_lights
 
-            spec = preset_spec(preset)
-            scene.params.apply_preset(preset)
-            scene = replace(scene, lights=LIGHT_RIGS[spec.rig])
+            scene = replace(scene, params=layered_params(scene.settings, RenderSettings(preset=preset)),
+                            lights=preset_lights(preset, scene.lights))
         if view is not None:
             scene = replace(scene, camera=replace(scene.camera, view=check_view(view)))
         return scene, canonical

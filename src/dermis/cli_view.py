@@ -9,8 +9,10 @@ from typing import Annotated, Optional
 import typer
 
 from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt,
-                         ShadingOpt, LookOpt, UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags)
+                         ShadingOpt, LookOpt, UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags,
+                         set_values)
 from .errors import DermisError
+from .settings import flag_switches
 
 VIEWER_MODULES = ("moderngl_window", "imgui_bundle")  # and glfw for a real window
 INSTALL = 'pip install "dermis[viewer]"'
@@ -34,27 +36,15 @@ def _is_canonical(name: str) -> bool:
 
 def _canonical_scene(name: str, sets, enable, disable, shading, look):
     """A canonical scene as `dermis compare` renders it, and its stored reference for compare mode; the
-    flags that change parameters and switches apply over it."""
-    from .cli_common import apply_param_flags
-    from .params import parse_assignment, technique
+    flags that change parameters and switches are given for this render (dermis.settings)."""
+    from .look import read_look
+    from .settings import RenderSettings
     from .viewer.compare_view import reference_side
 
-    assignments = [parse_assignment(s) for s in sets or []]  # checked before the scene is built
-    for technique_name in (enable or []) + (disable or []):
-        technique(technique_name)
-    the_look = None
-    if look is not None:
-        from .look import read_look
-
-        the_look = read_look(look)
-    reference = reference_side(name)
-    scene = reference.scene
-    if shading is not None:
-        scene.params.apply_shading(shading)
-    if the_look is not None:
-        the_look.apply(scene.params)
-    apply_param_flags(scene.params, assignments, enable, disable)
-    return scene, reference
+    given = RenderSettings(shading=shading, look=read_look(look) if look is not None else None,
+                           params=set_values(sets), techniques=flag_switches(enable, disable))
+    reference = reference_side(name, given)
+    return reference.scene, reference
 
 
 def _compare_choice(text: str | None, layout: str, source):

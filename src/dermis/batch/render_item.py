@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DermisError
+from ..settings import RenderSettings, layered_params, preset_lights
 from .job import Item, Job, light_vector
 
 # zlib level of the batch's PNGs: 1 writes a 512x512 frame several times faster than Pillow's 6, for
@@ -42,8 +43,7 @@ class ItemRenderer:
             from ..scene.scene import load_scene
 
             scene = load_scene(None if source == "default" else source)
-            self._scenes[source] = (scene, scene.params.copy(), scene.lights, scene.camera,
-                                    Renderer(scene, size=self.job.size))
+            self._scenes[source] = (scene, scene.lights, scene.camera, Renderer(scene, size=self.job.size))
         return self._scenes[source]
 
     def _environment(self, path: str, rotation_deg: float = 0.0):
@@ -81,29 +81,21 @@ class ItemRenderer:
         row["ms"] = round((time.perf_counter() - start) * 1000.0, 2)
         return row
 
+    def render_settings(self, settings: dict) -> RenderSettings:
+        """What an item gives for its render, as dermis.settings layers it over the scene's own."""
+        return RenderSettings(settings.get("preset"), settings.get("shading"),
+                              self._look(settings["look"]) if "look" in settings else None,
+                              {name[4:]: value for name, value in settings.items() if name.startswith("set.")},
+                              {name[10:]: on for name, on in settings.items() if name.startswith("technique.")})
+
     def prepare(self, item: Item):
         """The item's renderer with its scene set as the item says, and (params, size, pipeline)."""
         from ..scene.lights import Light
 
-        scene, base_params, base_lights, base_camera, renderer = self._renderer(item.scene)
+        scene, base_lights, base_camera, renderer = self._renderer(item.scene)
         settings = dict(item.settings)
-        params = base_params.copy()
-        lights = base_lights
-        if "preset" in settings:
-            from ..params import preset as preset_spec
-            from ..scene.lights import LIGHT_RIGS
-
-            params.apply_preset(settings["preset"])
-            lights = LIGHT_RIGS[preset_spec(settings["preset"]).rig]
-        if "shading" in settings:
-            params.apply_shading(settings["shading"])
-        if "look" in settings:
-            self._look(settings["look"]).apply(params)
-        for name, value in settings.items():
-            if name.startswith("set."):
-                params[name[4:]] = value
-            elif name.startswith("technique."):
-                params.set_technique(name[10:], value)
+        params = layered_params(scene.settings, self.render_settings(settings))
+        lights = preset_lights(settings.get("preset"), base_lights)
         if any(k.startswith("light.") for k in settings):  # the key light (the first), in camera space
             key = lights[0]
             azimuth, elevation = settings.get("light.azimuth", 0.0), settings.get("light.elevation", 0.0)

@@ -235,28 +235,39 @@ def black_environment():
     return cubes_from_radiance(np.zeros((6, 8, 8, 3), np.float32), irradiance_size=8, source="black")
 
 
-def realtime_scene(scene, medium=SKIN1, environment: str = "none"):
-    """The scene as the real-time renderer gets it for the comparison (a copy; ``scene`` is untouched)."""
+def realtime_scene(scene, medium=SKIN1, environment: str = "none", given=None):
+    """The scene as the real-time renderer gets it for the comparison (a copy; ``scene`` is untouched).
+
+    The comparison's conditions (exposure 0, a black background, no flat ambient where the reference
+    has no environment) join the scene's own values; ``given`` (a dermis.settings.RenderSettings, the
+    viewer's flags) layers over them as over any scene. Without it, the scene's parameters are kept
+    as they stand and only the conditions set.
+    """
     from dataclasses import replace
+
+    from ..settings import layered_params
 
     maps = dict(scene.maps)
     maps["color"] = realtime_albedo_map(scene.maps.get("color"), medium)
     maps.pop("color-saturated", None)
-    params = scene.params.copy()
-    params["background"] = (0.0, 0.0, 0.0)
-    params["exposure"] = 0.0
-    if environment == "none":
-        params["ambient"] = 0.0
-    return replace(scene, maps=maps, params=params)
+    conditions = {"background": (0.0, 0.0, 0.0), "exposure": 0.0, **({"ambient": 0.0} if environment == "none" else {})}
+    settings = replace(scene.settings, params={**scene.settings.params, **conditions})
+    if given is not None:
+        params = layered_params(settings, given)
+    else:
+        params = scene.params.copy()
+        for name, value in conditions.items():
+            params[name] = value
+    return replace(scene, maps=maps, params=params, settings=settings)
 
 
-def realtime_side(scene, meta: dict):
+def realtime_side(scene, meta: dict, given=None):
     """(scene, environment, medium) of the real-time side against a reference made with ``meta``: the
     scene as :func:`realtime_scene` gives it, and a black environment where the reference has none."""
     medium = MEDIA.get(meta.get("medium", SKIN1.name), SKIN1)
     environment = meta.get("environment", "none")
-    return (realtime_scene(scene, medium, environment), black_environment() if environment == "none" else None,
-            medium)
+    return (realtime_scene(scene, medium, environment, given),
+            black_environment() if environment == "none" else None, medium)
 
 
 @dataclass

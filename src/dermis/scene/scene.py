@@ -35,7 +35,9 @@ from pathlib import Path
 
 from ..errors import DermisError
 from ..optics.medium import SKIN1, SkinMedium
-from ..params import ParamError, Params, preset as preset_spec
+from ..look import read_look
+from ..params import ParamError, Params
+from ..settings import RenderSettings, SceneSettings, layered_params, preset_lights
 from ..user_paths import kind_of
 from .camera import CameraSpec, check_view
 from .lights import LIGHT_RIGS, Light
@@ -63,6 +65,7 @@ class Scene:
     # opaque black shadow casters that are not skin and are not drawn (the edge scene's blade), as
     # (N, 3) float32 positions and (M, 3) triangle indices each; the path tracer sees them too
     occluders: tuple = ()  # of (positions, indices) pairs
+    settings: SceneSettings = field(default_factory=SceneSettings)  # its own layers, for dermis.settings
 
 
 @dataclass(frozen=True)
@@ -112,11 +115,14 @@ def load_scene(
     confine: str | Path | None = None,
     shading: str | None = None,
     look: str | Path | None = None,
+    values: dict | None = None,
+    switches: dict | None = None,
 ) -> Scene:
     """Load a scene file, a mesh file, or (``source=None``) the embedded default head.
 
-    Flags given here override what a scene file says. ``preset`` names a light situation
-    (params.PRESETS): its rig replaces the lights and its values are applied first.
+    Flags given here override what a scene file says; the parameters and switches are layered in
+    dermis.settings' one order. ``preset`` names a light situation (params.PRESETS): its rig replaces the
+    lights and its values lie under everything the scene file says.
     ``environment`` (an .hdr/.exr or a baked environment folder) is checked to exist here and
     loaded by the renderer. ``confine``: a folder that every file a scene file names (its mesh, maps,
     environment, and the files a glTF or OBJ refers to) must resolve inside, for scene files from
@@ -124,16 +130,15 @@ def load_scene(
     ``shading`` names a look (params.SHADINGS: ``paper``, the default, or ``physical``); it overrides a
     scene file's ``shading``, and a scene file's [techniques] override both. ``look`` is a look file
     (dermis.look), applied after everything a scene file says (a scene file's own ``look`` comes before
-    its [params] and [techniques]).
+    its [params] and [techniques]); ``values`` (name: value) and ``switches`` (technique: on) after that.
     Without ``units_per_meter`` from the caller or the scene file, a mesh file's units are estimated
     from the head's size (dermis.scene.units) and a notice says so.
     """
     notices: list[str] = []
     settings: dict = {"maps": [], "params": {}, "techniques": {}}
-    if look is not None:  # read (and checked) before the slow mesh load
-        from ..look import read_look
-
-        look = read_look(look)
+    render = RenderSettings(preset, shading, read_look(look) if look is not None else None, dict(values or {}),
+                            dict(switches or {}))
+    layered_params(render=render)  # what the caller gives, checked before the slow mesh load
     mesh_path = None
     if confine is not None:
         from ..user_paths import input_dir
@@ -183,21 +188,9 @@ def load_scene(
     for request in settings["maps"] + list(maps or []):
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
 
+    own = SceneSettings(settings.get("shading"), settings.get("look"), settings["params"], settings["techniques"])
     try:
-        params = Params()
-        if preset is not None:
-            params.apply_preset(preset)
-            lights = LIGHT_RIGS[preset_spec(preset).rig]
-        if shading is not None or "shading" in settings:
-            params.apply_shading(shading or settings["shading"])
-        if "look" in settings:
-            settings["look"].apply(params)
-        for name, value in settings["params"].items():
-            params[name] = value
-        for name, on in settings["techniques"].items():
-            params.set_technique(name, on)
-        if look is not None:
-            look.apply(params)
+        params = layered_params(own, render)
     except ParamError as exc:
         raise DermisError(f"{source or 'scene'}: {exc}") from None
     notices += missing_map_notices(loaded, params)
@@ -208,11 +201,12 @@ def load_scene(
         mesh=mesh,
         maps=loaded,
         camera=camera,
-        lights=lights or settings.get("lights") or LIGHT_RIGS["three-point"],
+        lights=lights or preset_lights(preset, settings.get("lights") or LIGHT_RIGS["three-point"]),
         units_per_meter=scene_units,
         params=params,
         source=label,
         notices=notices,
         environment=settings.get("environment"),
         skin=settings.get("skin", SKIN1),
+        settings=own,
     )

@@ -149,12 +149,13 @@ class ReferenceSide:
         return mean, np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
 
 
-def reference_side(name: str) -> ReferenceSide:
-    """The canonical scene ``name`` and its stored reference, set up as `dermis compare` sets them."""
+def reference_side(name: str, given=None) -> ReferenceSide:
+    """The canonical scene ``name`` and its stored reference, set up as `dermis compare` sets them, with
+    what is ``given`` for this render (a dermis.settings.RenderSettings) over the comparison's conditions."""
     from ..reference import compare as cmp
     from ..reference import scenes
 
     canonical = scenes.build(name)
     reference = cmp.read_reference(cmp.stored_reference_path(name), name)
-    scene, cubes, _ = cmp.realtime_side(canonical.scene, reference.meta)
+    scene, cubes, _ = cmp.realtime_side(canonical.scene, reference.meta, given)
     return ReferenceSide(name, scene, cubes, canonical.shadow_size, reference.image, cmp.display_scale(reference.image))
