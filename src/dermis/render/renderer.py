@@ -235,7 +235,7 @@ class Renderer:
         self.last_gpu_timings: dict[str, float] = {}
         self._queries: dict = {}
         self.floor = False  # True: every pass with a trivial fragment shader (the raster floor of `dermis bench`)
-        # Shade a visibility buffer (shaders/visibility.glsl: each pixel once) rather than every fragment
+        # Shade a visibility buffer (shaders/surface_visibility.glsl: each pixel once) rather than every fragment
         # drawn: a scan's triangles are a few pixels big, and a rasteriser runs the fragment shader
         # for every 2x2 quad (llvmpipe: 4x4 block) each triangle touches. False draws forward.
         self.visibility_buffer = True
@@ -839,7 +839,7 @@ class Renderer:
     def _shade_visibility_buffer(self, targets, defines, cull, separable_sss: bool = False, half_rate: bool = False):
         """PASS 3a: triangle ids per sample; 3b: the screen cells they cover; (half-rate-diffuse: 3c',
         the diffuse and shadows at half resolution over its own cells); 3c: the skin shader once per
-        pixel over those cells (shaders/visibility.glsl), resolved. Returns the HDR texture
+        pixel over those cells (shaders/surface_visibility.glsl), resolved. Returns the HDR texture
         (premultiplied colour, alpha = coverage)."""
         ctx = self.ctx
         v = self._visibility_targets(targets)

@@ -41,23 +41,18 @@ def clear_cache() -> None:
     _read.cache_clear()
 
 
-def expand(name: str, _seen: tuple[str, ...] = ()) -> str:
-    """The text of ``name`` with every ``#include "file"`` replaced, each file once."""
-    if name in _seen:
-        return ""
-    seen = _seen + (name,)
-    text = _read(name)
+def expand(name: str, _included: set[str] | None = None) -> str:
+    """The text of ``name`` with every ``#include "file"`` replaced, each file once in the whole program."""
+    included = set() if _included is None else _included
+    included.add(name)
 
     def include(match: re.Match) -> str:
-        nonlocal seen
         child = match.group(1)
-        if child in seen:
+        if child in included:
             return f"// {child} already included"
-        body = expand(child, seen)
-        seen = seen + (child,)
-        return f"// begin {child}\n{body}\n// end {child}"
+        return f"// begin {child}\n{expand(child, included)}\n// end {child}"
 
-    return _INCLUDE.sub(include, text)
+    return _INCLUDE.sub(include, _read(name))
 
 
 def build(name: str, defines: dict[str, object] | None = None, prelude: str = "") -> str:

@@ -1,5 +1,5 @@
 // A point on the mesh as the skin shader sees it: what the vertex stage interpolates when
-// drawing forward, or what a visibility-buffer pixel reconstructs (visibility.glsl).
+// drawing forward, or what a visibility-buffer pixel reconstructs (surface_visibility.glsl).
 struct SurfacePoint {
     vec3 world_pos;
     vec3 normal;          // interpolated vertex normal, not normalised
@@ -14,9 +14,19 @@ struct SurfacePoint {
     vec3 normal_dy;
 };
 
-// Map lookups in shade_skin: implicit derivatives when drawing forward; explicit ones from the
-// reconstructed point under a visibility buffer, where pixels of a 2x2 quad may show
-// different triangles.
+// The geometric normal on the side the eye sees: open meshes show their inside at the cut (in UV
+// space, where the texture-space pass lights every texel, the mesh's own side).
+vec3 geometric_normal(SurfacePoint s) {
+    vec3 n = normalize(s.normal);
+#ifndef TS_IRRADIANCE
+    if (!s.front_facing) n = -n;
+#endif
+    return n;
+}
+
+// Map lookups of the skin pass: implicit derivatives when drawing forward; explicit ones from the
+// reconstructed point under a visibility buffer, where pixels of a 2x2 quad may show different
+// triangles (so the SurfacePoint s must be in scope where SAMPLE_MAP is used).
 #ifdef VISIBILITY
 #define SAMPLE_MAP(map, coord) textureGrad(map, coord, s.uv_dx, s.uv_dy)
 #else

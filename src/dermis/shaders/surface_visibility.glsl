@@ -1,7 +1,10 @@
-// Shading a visibility buffer [Burns & Hunt 2013]: the mesh is first drawn into a multisampled
-// target of triangle ids (visibility.frag); this pass shades each pixel from them and writes the
-// resolved colour. The surface point is rebuilt by intersecting the pixel's view ray with its
-// triangle, with ray differentials for texture filtering.
+// The surface point of a pixel under a visibility buffer [Burns & Hunt 2013]: the mesh is first
+// drawn into a multisampled target of triangle ids (visibility.frag); the skin pass shades each
+// pixel once from them and writes the resolved colour. The point is rebuilt by intersecting the
+// pixel's view ray with its triangle, with ray differentials for texture filtering.
+#include "frame.glsl"
+#include "surface_point.glsl"
+
 uniform sampler2D t_visibility;        // the ids, one sample (VISIBILITY_MS undefined)
 uniform sampler2DMS t_visibility_ms;   // the ids, several samples
 uniform int u_samples;                 // samples per pixel (1 when not multisampled)
@@ -75,7 +78,12 @@ uniform sampler2D t_half_light;        // rgb: the half-rate diffuse light, a: 1
 uniform sampler2D t_half_visibility;   // each light's sharp shadow there
 uniform sampler2D t_half_geometry;     // xyz: its geometric normal, a: its distance to the eye
 
-// The half-rate light and shadows at full-rate pixel `frag` of surface `s` (g_half_*, skin.frag).
+// half-rate-diffuse, the full-rate pass: the diffuse light and the shadows upsampled from the
+// half-rate pass, in place of shading them here
+vec3 g_half_light = vec3(0.0);
+vec4 g_half_visibility = vec4(1.0);
+
+// The half-rate light and shadows at full-rate pixel `frag` of surface `s`, into g_half_*.
 void upsample_half_rate(vec2 frag, SurfacePoint s) {
     vec3 n = normalize(s.normal);
     if (!s.front_facing) n = -n;
@@ -107,8 +115,9 @@ void upsample_half_rate(vec2 frag, SurfacePoint s) {
 
 #ifdef DIFFUSE_HALF_RATE
 // The half-rate pass: half-rate pixel (i, j) shades, at the centre of full-rate pixels 2i..2i+1,
-// 2j..2j+1, the first triangle any of their samples shows (left to right, bottom to top).
-void main() {
+// 2j..2j+1, the first triangle any of their samples shows (left to right, bottom to top). Returns
+// 1, or 0 where none shows one.
+float surface_at_fragment(out SurfacePoint s) {
     ivec2 block = ivec2(gl_FragCoord.xy);
 #ifdef VISIBILITY_MS
     ivec2 size = textureSize(t_visibility_ms);
@@ -120,29 +129,27 @@ void main() {
         ivec2 p = min(block * 2 + ivec2(k & 1, k >> 1), size - 1);
         for (int i = 0; i < u_samples; ++i) id = id == 0.0 ? visibility_id(p, i) : id;
     }
-    if (id == 0.0) {
-        out_color = out_aux = out_geometry = vec4(0.0);
-        return;
-    }
-    SurfacePoint s = reconstruct_surface_point(int(id) - 1, vec2(block * 2 + 1), vec2(size));
+    if (id == 0.0) return 0.0;
+    s = reconstruct_surface_point(int(id) - 1, vec2(block * 2 + 1), vec2(size));
     // a half-rate sample spans two full-rate pixels each way: its filter footprint does too
     s.world_pos_dx *= 2.0; s.world_pos_dy *= 2.0;
     s.uv_dx *= 2.0; s.uv_dy *= 2.0;
     s.normal_dx *= 2.0; s.normal_dy *= 2.0;
-    shade_skin(s, out_color, out_aux);
+    return 1.0;
 }
 #else
-void main() {
+// The point this pixel shows, and the fraction of its samples the mesh covers (0: none).
+// One triangle shades the pixel, weighted by the samples the mesh covers: the one under most
+// samples (ties: the first). Shading a second triangle where two meet would double the cost of
+// every pixel on a software rasteriser, which runs both sides of a branch; so where one surface
+// occludes another inside a pixel the edge is resolved at sample precision in coverage only.
+float surface_at_fragment(out SurfacePoint s) {
     ivec2 p = ivec2(gl_FragCoord.xy);
 #ifdef VISIBILITY_MS
     vec2 size = vec2(textureSize(t_visibility_ms));
 #else
     vec2 size = vec2(textureSize(t_visibility, 0));
 #endif
-    // One triangle shades the pixel, weighted by the samples the mesh covers: the one under most
-    // samples (ties: the first). Shading a second triangle where two meet would double the cost of
-    // every pixel on a software rasteriser, which runs both sides of a branch; so where one surface
-    // occludes another inside a pixel the edge is resolved at sample precision in coverage only.
     float id = 0.0, best = 0.0, covered = 0.0;
     for (int i = 0; i < u_samples; ++i) {
         float candidate = visibility_id(p, i);
@@ -152,17 +159,10 @@ void main() {
         for (int j = 0; j < u_samples; ++j) votes += visibility_id(p, j) == candidate ? 1.0 : 0.0;
         if (votes > best) { best = votes; id = candidate; }
     }
-    vec4 c, x;
-    SurfacePoint surface = reconstruct_surface_point(max(int(id) - 1, 0), gl_FragCoord.xy, size);
+    s = reconstruct_surface_point(max(int(id) - 1, 0), gl_FragCoord.xy, size);
 #ifdef DIFFUSE_UPSAMPLED
-    upsample_half_rate(gl_FragCoord.xy, surface);
+    upsample_half_rate(gl_FragCoord.xy, s);
 #endif
-    shade_skin(surface, c, x);
-    float weight = covered / float(u_samples);
-    out_color = c * weight;
-    out_aux = x * weight;
-#ifdef SEPARABLE_SSS
-    out_scattered = vec4(g_scattered * weight, covered > 0.0 ? length(surface.world_pos - u_camera_pos.xyz) : 0.0);
-#endif
+    return covered / float(u_samples);
 }
 #endif

@@ -1,0 +1,63 @@
+// The physical shading model: the skin's own optics beside the paper's look. Per light, the diffuse
+// through the skin's diffusion profile (pre-integrated by curvature, with the shadow scattered
+// through it), the boundary's Fresnel on the light going in and out, the dual-lobe specular, and
+// the light through thin skin (transmittance); per pixel, the Fresnel on the environment's light
+// and split-sum reflections. Where one of its techniques is on, its lobe takes the place of the
+// paper's (skin_shading.glsl calls the paper's model first); its variants are chosen here.
+#include "brdf.glsl"
+#include "skin_pre_integrated.glsl"
+#include "skin_specular_physical.glsl"
+#include "skin_transmittance.glsl"
+#include "skin_environment.glsl"
+
+// The oiliness map (neutral 0.25) scales the lobes' strength and, oilier, smooths them a little.
+float physical_specular_roughness(float oiliness) {
+    return u_spec_roughness * mix(1.15, 0.85, clamp(oiliness * 2.0, 0.0, 1.0));
+}
+float physical_specular_strength(float oiliness) {
+    return u_spec_strength * min(oiliness / 0.25, 4.0);
+}
+
+// One light's share (skin_shading.glsl's light loop), after the paper's.
+void physical_light(SkinPixel p, SkinLight l, inout SkinLobes lobes) {
+#ifdef TECH_PRE_INTEGRATED
+    // per channel, red from the blurred normal (its detail is what the profile blurs away) to blue
+    // from the detail one; the shadow scattered through the profile when shadow-penumbra is on
+    lobes.diffuse = l.E * (diffuse_pre_integrated_per_channel(t_pre_integrated, p.N_blurred, p.N, l.L,
+                                                              p.curvature_per_mm, MAX_CURVATURE_PER_MM)
+                           * l.diffuse_visibility);
+#endif
+#ifdef TECH_FRESNEL_DIFFUSE
+    lobes.diffuse *= fresnel_transmittance(dot(p.N, l.L), p.NoV, u_boundary_f0);
+#endif
+#ifdef TECH_SPECULAR_PHYSICAL
+    lobes.specular = l.E * l.visibility * specular_dual_lobe(p.N_spec, l.L, p.V, physical_specular_roughness(p.oiliness),
+                                                             vec2(u_lobe_roughness_0, u_lobe_roughness_1), u_lobe_mix,
+                                                             physical_specular_strength(p.oiliness), u_boundary_f0);
+#endif
+#ifdef TECH_TRANSMITTANCE
+    lobes.transmitted = l.E * transmitted_light(l.thickness_mm, u_skin_shape_mm.rgb, p.N, l.L);
+#endif
+}
+
+// The terms shaded once per pixel, after the paper's.
+void physical_pixel(SkinPixel p, SkinDirect direct, inout SkinLayers layers) {
+#ifdef TECH_FRESNEL_DIFFUSE
+    // light entering from the whole hemisphere: Schlick's F averaged over cosine-weighted directions is
+    // F0 + (1 - F0) / 21; out toward the eye at N.V
+    layers.ambient *= (1.0 - (u_boundary_f0 + (1.0 - u_boundary_f0) / 21.0)) * (1.0 - fresnel_schlick(p.NoV, u_boundary_f0));
+#endif
+#ifdef TECH_SPECULAR_PHYSICAL
+    // split sum [Karis 2013]: the prefiltered cube at the mip whose lobe is as wide as the reflected
+    // Beckmann lobe (about 2m radians; a level of s texels a side blurs by pi / (4 s) radians,
+    // bake/environment.py), times the lobe's directional albedo
+    float m = physical_specular_roughness(p.oiliness);
+    float lod = max(log2(8.0 * m * float(textureSize(t_env_radiance, 0).x) / PI), 0.0);
+    vec2 ab = env_brdf_approx(max(dot(p.N_spec, p.V), 0.0), sqrt(m));
+    layers.specular = direct.lobes.specular + physical_specular_strength(p.oiliness) * p.occlusion
+        * textureLod(t_env_radiance, reflect(-p.V, p.N_spec), lod).rgb * (u_boundary_f0 * ab.x + ab.y);
+#endif
+#ifdef TECH_TRANSMITTANCE
+    layers.translucency += p.albedo * direct.lobes.transmitted * u_transmittance_intensity / PI;
+#endif
+}
