@@ -24,6 +24,7 @@ from pathlib import Path
 from .checked_values import boolean, table, text
 from .errors import DermisError
 from .params import PARAMETERS, SECTIONS, SHADING_NAMES, TECHNIQUES, ParamError, Params
+from .user_toml import read_toml
 
 LOOK_KEYS = ("shading", "params", "techniques")
 
@@ -49,8 +50,6 @@ class Look:
 
 def read_look(path) -> Look:
     """Read and check a look file; every value is validated against the parameter table here."""
-    from .scene.scene_file import read_toml
-
     path = Path(path)
     data = read_toml(path, "look file")
     table(data, str(path), LOOK_KEYS)

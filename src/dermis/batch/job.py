@@ -227,7 +227,7 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
 
 
 def read_job(path) -> Job:
-    from ..scene.scene_file import read_toml
+    from ..user_toml import read_toml
 
     path = Path(path)
     return parse_job(read_toml(path), path)

@@ -78,6 +78,24 @@ def check_color_space(space: str, where: str) -> str:
     return space
 
 
+@dataclass(frozen=True)
+class MapRequest:
+    """A map asked for by the user: ``--map KIND[@SPACE]=PATH`` or a scene file's [maps] entry."""
+
+    kind: str
+    path: Path
+    color_space: str | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> "MapRequest":
+        if "=" not in text:
+            raise DermisError(f"--map '{text}': write it as KIND=PATH or KIND@srgb=PATH, for example color=albedo.png")
+        key, path = text.split("=", 1)
+        kind, _, space = key.partition("@")
+        map_kind(kind.strip(), "--map")
+        return cls(kind.strip(), Path(path.strip()), check_color_space(space.strip(), f"--map {kind}") if space else None)
+
+
 def load_map(kind: str, path: str | Path, color_space: str | None = None,
              notices: list[str] | None = None) -> MapImage:
     """Read one map file; ``color_space`` defaults to the kind's; the decoder's warnings go to ``notices``."""

@@ -34,15 +34,15 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import DermisError
-from ..optics.medium import SKIN1, SkinMedium
 from ..look import read_look
+from ..optics.medium import SKIN1, SkinMedium
 from ..params import ParamError, Params
 from ..settings import RenderSettings, SceneSettings, layered_params, preset_lights
 from ..user_paths import kind_of
 from .camera import CameraSpec, check_view
 from .lights import LIGHT_RIGS, Light
 from .loaders import check_uv_origin, load_mesh
-from .maps import MapImage, check_color_space, load_map, map_kind
+from .maps import MapImage, MapRequest, load_map
 from .mesh import Mesh
 from .scene_file import scene_file_settings
 from .units import check_units, estimate_units_per_meter, units_notice
@@ -66,24 +66,6 @@ class Scene:
     # (N, 3) float32 positions and (M, 3) triangle indices each; the path tracer sees them too
     occluders: tuple = ()  # of (positions, indices) pairs
     settings: SceneSettings = field(default_factory=SceneSettings)  # its own layers, for dermis.settings
-
-
-@dataclass(frozen=True)
-class MapRequest:
-    """A map asked for by the user: ``--map KIND[@SPACE]=PATH`` or a scene file's [maps] entry."""
-
-    kind: str
-    path: Path
-    color_space: str | None = None
-
-    @classmethod
-    def parse(cls, text: str) -> "MapRequest":
-        if "=" not in text:
-            raise DermisError(f"--map '{text}': write it as KIND=PATH or KIND@srgb=PATH, for example color=albedo.png")
-        key, path = text.split("=", 1)
-        kind, _, space = key.partition("@")
-        map_kind(kind.strip(), "--map")
-        return cls(kind.strip(), Path(path.strip()), check_color_space(space.strip(), f"--map {kind}") if space else None)
 
 
 def missing_map_notices(maps: dict, params: Params) -> list[str]:

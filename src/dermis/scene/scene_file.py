@@ -1,26 +1,27 @@
 """Reading a scene file (TOML) into :func:`dermis.scene.scene.load_scene`'s settings, every value checked.
 
 A scene file may come from anyone (a render service, a batch of scenes someone sent): it is read as a
-regular file of at most ``MAX_SCENE_BYTES``, as UTF-8, and every key's type, finiteness and range is
+regular file of at most ``user_toml.MAX_TOML_BYTES``, as UTF-8, and every key's type, finiteness and range is
 checked before anything uses it, with one line naming the file and the key. Unknown keys are errors
 (a typo must not silently do nothing).
 """
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from ..checked_values import boolean, number, shown as _show, table, text, triple, type_name as _type_name
 from ..errors import DermisError
-from ..user_paths import confined, read_capped
+from ..look import read_look
+from ..params import SHADING_NAMES
+from ..user_paths import confined
+from ..user_toml import read_toml
 from .camera import CameraSpec, check_view
 from .lights import LIGHT_SPACES, LIGHT_TYPES, MAX_LIGHTS, Light
 from .loaders import UV_ORIGINS
-from .maps import COLOR_SPACES, map_kind
+from .maps import COLOR_SPACES, MapRequest, map_kind
 from .units import check_units
 
-MAX_SCENE_BYTES = 1 << 20  # a scene file is a few hundred bytes; a megabyte is a wrong file
 MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
 
 TOP_KEYS = ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
@@ -51,60 +52,6 @@ def file_path(value, base: Path, where: str, confine) -> Path:
     if "\x00" in value:
         raise DermisError(f"{where}: the path holds a NUL character")
     return confined(base / value, confine, where)
-
-
-MAX_NESTING = 64  # arrays and inline tables inside each other; a scene nests 3 deep, tomllib recurses per level
-
-
-def _nesting_depth(text: str) -> int:
-    """How deep arrays and inline tables nest, strings and comments skipped (a pre-check: tomllib recurses
-    once per level, and near the interpreter's limit its unwinding prints on its own)."""
-    depth = deepest = 0
-    quote = None
-    i, n = 0, len(text)
-    while i < n:
-        c = text[i]
-        if quote:
-            if c == "\\" and quote == '"':
-                i += 2
-                continue
-            if c == quote or c == "\n":
-                quote = None
-        elif c in "\"'":
-            quote = c
-        elif c == "#":
-            end = text.find("\n", i)
-            i = n if end < 0 else end
-            continue
-        elif c in "[{":
-            depth += 1
-            deepest = max(deepest, depth)
-        elif c in "]}":
-            depth = max(depth - 1, 0)
-        i += 1
-    return deepest
-
-
-def read_toml(path: Path, what: str = "scene file") -> dict:
-    """The file's table: a regular file, UTF-8, valid TOML, of a sane size and depth; ``what`` names
-    the kind of file in the errors."""
-    raw = read_capped(path, MAX_SCENE_BYTES, what)
-    try:
-        source = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise DermisError(f"{path}: line {line} is not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
-                          f"save the {what} as UTF-8") from None
-    if _nesting_depth(source) > MAX_NESTING:
-        raise DermisError(f"{path}: not a valid {what} (arrays or tables nested more than {MAX_NESTING} deep)")
-    try:
-        return tomllib.loads(source)
-    except tomllib.TOMLDecodeError as exc:
-        raise DermisError(f"{path}: not a valid {what} ({exc})") from None
-    except RecursionError:
-        raise DermisError(f"{path}: not a valid {what} (arrays or tables nested too deep)") from None
-    except ValueError as exc:  # an integer past Python's 4,300-digit conversion limit
-        raise DermisError(f"{path}: not a valid {what} ({' '.join(str(exc).split())[:120]})") from None
 
 
 def _light(entry, here: str) -> Light:
@@ -141,8 +88,6 @@ def scene_file_settings(path: Path, confine=None) -> dict:
 
     ``confine``: a folder every file the scene names must lie inside (see dermis.user_paths).
     """
-    from .scene import MapRequest
-
     path = Path(path)
     data = read_toml(path)
     base = path.parent
@@ -183,16 +128,12 @@ def scene_file_settings(path: Path, confine=None) -> dict:
             raise DermisError(f"{where('lights')}: {len(entries)} lights; dermis shades at most {MAX_LIGHTS}")
         settings["lights"] = tuple(_light(e, f"{path} [[lights]] #{i + 1}") for i, e in enumerate(entries))
     if "shading" in data:  # a look (params.SHADINGS): its switches come before [techniques]
-        from ..params import SHADING_NAMES
-
         settings["shading"] = text(data["shading"], where("shading"), SHADING_NAMES)
     if "skin" in data:  # the skin's scattering coefficients (dermis.optics.medium)
         from ..optics.medium import medium_from_table
 
         settings["skin"] = medium_from_table(data["skin"], where("skin"))
     if "look" in data:  # a look file (dermis.look): applied before this file's own [params] and [techniques]
-        from ..look import read_look
-
         settings["look"] = read_look(file_path(data["look"], base, where("look"), confine))
     settings["params"] = table(data.get("params", {}), where("params"))
     settings["techniques"] = {name: boolean(on, where(f"techniques.{name[:40]}"))
