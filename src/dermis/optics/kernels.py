@@ -23,24 +23,13 @@ import numpy as np
 from . import burley
 from .gaussians import fit_gaussians
 from .medium import MEDIA
+from .profile_fit import fit_burley_d_mm, profile_error
 from .random_walk import PROFILE_RANGE_MM, MediumWalk, stored_walk
 from .reflectance import RD_MODEL_DOCS, RD_MODELS, dipole_energy_within
 
 FRACTIONS = (0.5, 0.9, 0.99)
 KERNELS = ("burley", "burley-fit", "gaussians", "dipole")
 REALTIME_MODEL = "transport"  # the Rd model the real-time albedo and Burley's A come from
-
-
-def _in_range(edges: np.ndarray) -> np.ndarray:
-    lo, hi = PROFILE_RANGE_MM
-    return (edges[:-1] >= lo * (1 - 1e-9)) & (edges[1:] <= hi * (1 + 1e-9))
-
-
-def profile_error(kernel_energy, walk: MediumWalk) -> np.ndarray:
-    """sum |E_kernel - E_MC| / sum E_MC over the annuli in 0.05-20 mm, per channel [energy-weighted L1 of r R(r)]."""
-    inside = _in_range(walk.edges_mm)
-    mc = walk.bin_energy[inside]
-    return np.abs(np.asarray(kernel_energy)[inside] - mc).sum(axis=0) / mc.sum(axis=0)
 
 
 def _radii_from_cdf(cdf, total, hi_mm: float) -> np.ndarray:
@@ -50,21 +39,6 @@ def _radii_from_cdf(cdf, total, hi_mm: float) -> np.ndarray:
     for c in range(len(total)):
         for k, p in enumerate(FRACTIONS):
             out[k, c] = brentq(lambda r: float(cdf(r)[c]) - p * total[c], 0.0, hi_mm, xtol=1e-10)
-    return out
-
-
-def fit_burley_d_mm(walk: MediumWalk, albedo) -> np.ndarray:
-    """Burley's d per channel that minimises :func:`profile_error` against the walk, A held [Christensen & Burley 2015]."""
-    from scipy.optimize import minimize_scalar
-
-    out = np.zeros(3)
-    for c in range(3):
-        def cost(log_d, c=c):
-            e = burley.annulus_energy(walk.edges_mm, albedo[c], math.exp(log_d))
-            return float(profile_error(np.repeat(e, 3, axis=1), walk)[c])
-
-        out[c] = math.exp(minimize_scalar(cost, bounds=(math.log(1e-3), math.log(1e2)), method="bounded",
-                                          options={"xatol": 1e-6}).x)
     return out
 
 

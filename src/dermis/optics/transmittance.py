@@ -32,7 +32,7 @@ def skin_shape_length_mm(medium) -> np.ndarray:
     one length, shared by the pre-integrated diffuse and the transmittance.
 
     For Jensen's skin1 and skin2 it is d fitted to the stored Monte-Carlo walk of those coefficients
-    (optics.kernels.fit_burley_d_mm: 8-11 % profile error, where Burley's own fit of d from the albedo,
+    (optics.profile_fit.fit_burley_d_mm: 8-11 % profile error, where Burley's own fit of d from the albedo,
     made for a boundary without refraction, is about 1.8x too narrow at eta 1.4 and 22-43 % off); for
     other coefficients, Burley's fit for light through a diffuse surface.
     """
@@ -41,7 +41,7 @@ def skin_shape_length_mm(medium) -> np.ndarray:
 
     albedo = np.asarray(medium.realtime_albedo, np.float64)
     if MEDIA.get(medium.name) == medium:
-        from .kernels import fit_burley_d_mm
+        from .profile_fit import fit_burley_d_mm
         from .random_walk import stored_walk
 
         d = fit_burley_d_mm(stored_walk(medium.name), albedo)
