@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 from dermis.cli import app
 from dermis.errors import DermisError
 from dermis.reference import compare as cmp
-from dermis.reference import scenes
+from dermis.reference import scenes, shapes
 from dermis.reference.skin_media import (SKIN1, SKIN2, boundary_coefficient, dipole_rd, dipole_rd_from_coefficients,
                                          fresnel_diffuse_reflectance)
 
@@ -147,7 +147,7 @@ def test_open_and_overlapping_meshes_are_closed_for_the_volume():
     from dermis.reference.mitsuba_scene import close_mesh
     from dermis.scene.scene import load_scene
 
-    sphere = scenes.sphere_mesh(columns=24, rows=12)
+    sphere = shapes.sphere_mesh(columns=24, rows=12)
     upper = np.where(sphere.positions[sphere.indices].mean(axis=1)[:, 1] > 0)[0]
     from dataclasses import replace
 

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from ..scene.lights import Light
+from .shapes import simple_scene, slab_mesh
 
 PLATE_MM = (60.0, 40.0, 20.0)  # x, y, thickness
 LIGHT_ANGLE_DEG = 70.0  # from the plate's normal, from the left
@@ -44,8 +45,6 @@ LIGHT = Light("directional", (-math.sin(_a), 0.0, math.cos(_a)), (1.0, 1.0, 1.0)
 
 
 def plate_mesh():
-    from .scenes import slab_mesh
-
     w, h, t = (v / 1000.0 for v in PLATE_MM)
     return slab_mesh(size=w, thickness=(t, t), height=h)
 
@@ -63,9 +62,7 @@ def edge_scene():
     """The scene (metres), with the plate's uniform white colour map and the blade as an occluder."""
     from dataclasses import replace
 
-    from .scenes import _simple_scene
-
-    scene = _simple_scene(plate_mesh(), "canonical edge plate", thin=False)
+    scene = simple_scene(plate_mesh(), "canonical edge plate", thin=False)
     # the shadow lookup's normal offset moves a 70-degree shadow's edge by offset x tan(70): 0.2 mm at
     # the default 1.5 texels; 0.5 keeps it where the geometry puts it (the path tracer's) to 0.05 mm,
     # and is still enough against acne on the flat plate (0.25 is not: every other column 5 % darker)
