@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..images import linear_to_srgb
-from . import default_head as geo
+from . import default_head_geometry as geo
 from .maps import MAP_KINDS, MapImage
 
 SOURCE = "procedural default head"
