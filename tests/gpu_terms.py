@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from dermis.render import shader_source, uniforms
+from dermis.render import shader_source
+from dermis.render.prelude import prelude
 
 WIDTH = 256
 _VERTEX = """#version 330 core
@@ -42,7 +43,7 @@ def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray]
         fetches.append(f"vec4 {name} = texelFetch(in_{name}, p, 0);")
     include_text = "\n".join(shader_source.expand(name) for name in includes)
     fragment = "\n".join(
-        [shader_source.GLSL_VERSION, uniforms.prelude(), include_text, *decls,
+        [shader_source.GLSL_VERSION, prelude(), include_text, *decls,
          "out vec4 out_result;",
          "void main() {", "    ivec2 p = ivec2(gl_FragCoord.xy);", *("    " + f for f in fetches),
          "    vec4 result = vec4(0.0);", body, "    out_result = result;", "}"]

@@ -14,7 +14,8 @@ from dermis.optics.edge import edge_response
 from dermis.optics.medium import SKIN1
 from dermis.optics.separable_kernel import kernel_range_mm, medium_kernel, separable_kernel
 from dermis.optics.transmittance import skin_shape_length_mm
-from dermis.render import shader_source, uniforms
+from dermis.render import shader_source
+from dermis.render.prelude import prelude
 from dermis.render.renderer import Renderer
 from dermis.scene.scene import load_scene
 
@@ -55,7 +56,7 @@ void main() {
 }
 """
 _FRAGMENT = "\n".join([
-    shader_source.GLSL_VERSION, uniforms.prelude(), shader_source.expand("separable_sss.glsl"),
+    shader_source.GLSL_VERSION, prelude(), shader_source.expand("separable_sss.glsl"),
     "uniform sampler2D t_source;", "uniform sampler2D t_kernel;", "uniform vec2 u_dir;",
     "uniform float u_mm_per_pixel;", "uniform float u_mm_per_unit;", "out vec4 out_color;",
     "void main() {",

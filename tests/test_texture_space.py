@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dermis.render.renderer import Renderer, _OWN_UNITS
+from dermis.render.renderer import Renderer
 from dermis.scene.camera import CameraSpec
 from dermis.scene.lights import Light
 from dermis.scene.mesh import Mesh
@@ -102,7 +102,7 @@ def test_blur_width_is_the_same_in_millimetres_whatever_the_uv_density(ctx):
         ts.dilated_aux.write(aux.tobytes())
         blur = renderer._program("cells.vert", "ts_blur.frag")
         ts.find_cells(renderer, ts.dilated_light)
-        ts.blur_pass(renderer, blur, radius_mm=4.0, radius_min=0.0, units=_OWN_UNITS)
+        ts.blur_pass(renderer, blur, radius_mm=4.0, radius_min=0.0)
         out = ts.read("blurred")[..., 0]
         ts.release()
 
@@ -175,7 +175,7 @@ def test_blur_pass_is_a_gaussian_of_the_width_the_mask_asks(ctx):
         ts.dilated_aux.write(mask.astype(np.float16).tobytes())
         blur = renderer._program("cells.vert", "ts_blur.frag")
         ts.find_cells(renderer, ts.dilated_light)
-        ts.blur_pass(renderer, blur, radius_mm=2.0 * sigma, radius_min=1.0, units=_OWN_UNITS)
+        ts.blur_pass(renderer, blur, radius_mm=2.0 * sigma, radius_min=1.0)
         got = np.frombuffer(ts.half.read(), np.float16).reshape(size, size, 4).astype(np.float32)
         ts.release()
     source = light.astype(np.float16).astype(np.float32)

@@ -9,7 +9,7 @@ from scipy.ndimage import gaussian_filter
 
 from dermis.optics.gaussians import diffusion_stages, medium_gaussians
 from dermis.optics.medium import SKIN1, SKIN2
-from dermis.render.renderer import Renderer, _OWN_UNITS
+from dermis.render.renderer import Renderer
 from dermis.render.texture_space import merge_fine_stages
 from dermis.scene.scene import load_scene
 from test_texture_space import strip_mesh, strip_scene
@@ -47,7 +47,7 @@ def test_gaussian_chain_on_the_gpu_is_the_sum_of_gaussians(ctx):
         ts.find_cells(renderer, ts.dilated_light)
         ts.gaussian_pass(renderer, renderer._program("cells.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"})),
                          renderer._program("cells.vert", "ts_sum.frag"),
-                         renderer._program("fullscreen.vert", "ts_downsample.frag"), stages, _OWN_UNITS)
+                         renderer._program("fullscreen.vert", "ts_downsample.frag"), stages)
         got = ts.read("blurred")
         ts.release()
     np.testing.assert_allclose(got[..., 3], 1.0, atol=2e-3)  # coverage: the stages' mean weights sum to 1

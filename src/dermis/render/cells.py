@@ -13,6 +13,7 @@ import numpy as np
 
 from .context import draw_into
 from .shader_source import set_uniform
+from .samplers import UNITS
 
 CELL = 16  # texels a side: 4x4 of llvmpipe's blocks
 
@@ -42,7 +43,7 @@ class CoverageCells:
         r = self.renderer
         program = r._program("fullscreen.vert", "cells.frag")
         draw_into(self.fbo, (0, 0, *self.grid))
-        coverage.use(location=r.own_unit("t_coverage"))
+        coverage.use(location=UNITS["t_coverage"])
         set_uniform(program, "u_cell", CELL * int(scale))
         set_uniform(program, "u_channel", int(channel))
         set_uniform(program, "u_margin", int(margin))
@@ -52,7 +53,7 @@ class CoverageCells:
         """Draw ``program`` (cells.vert + a fragment shader reading gl_FragCoord) over the covered
         cells of the bound framebuffer, whose viewport must be this size."""
         r = self.renderer
-        self.mask.use(location=r.own_unit("t_cells"))
+        self.mask.use(location=UNITS["t_cells"])
         set_uniform(program, "u_cell", CELL)
         set_uniform(program, "u_viewport", (float(self.size[0]), float(self.size[1])))
         if id(program) not in self._vaos:

@@ -15,16 +15,15 @@ from __future__ import annotations
 import numpy as np
 
 from .context import draw_into
+from .samplers import MAP_UNITS, MASK_PACK, NORMAL_PACK, SURFACE_PACK, UNITS
 
 # pack sampler -> (its define in map_packs.frag, the map kind in each of r, g, b, a; None: unused)
 PACKS = {
-    "t_surface_pack": ("PACK_SURFACE", ("specular", "roughness", "ao", "perspiration")),
-    "t_mask_pack": ("PACK_MASKS", ("ear-mask", "nose-mask", "height", "curvature")),
+    SURFACE_PACK: ("PACK_SURFACE", ("specular", "roughness", "ao", "perspiration")),
+    MASK_PACK: ("PACK_MASKS", ("ear-mask", "nose-mask", "height", "curvature")),
 }
 # the normal pack: rg = detail normal (normal map merged with the bump), ba = blurred normal
-NORMAL_PACK = "t_normal_pack"
 NORMAL_SOURCES = ("normal", "height", "normal-blurred")
-PACK_SAMPLERS = (NORMAL_PACK, *PACKS)
 
 
 def normal_pack_key(params) -> tuple:
@@ -68,7 +67,7 @@ class MapPacks:
     def _bind_maps(self, kinds) -> None:
         for kind in kinds:
             if kind is not None:
-                self.renderer._textures[kind].use(location=self.renderer.map_unit(kind))
+                self.renderer._textures[kind].use(location=MAP_UNITS[kind])
 
     def stale(self, params) -> bool:
         """Whether a pack is missing or out of date for these parameters."""
@@ -96,7 +95,7 @@ class MapPacks:
 
     def use(self) -> None:
         for name, texture in self.textures.items():
-            texture.use(location=self.renderer.own_unit(name))
+            texture.use(location=UNITS[name])
 
     def read(self, name: str):
         """A pack as (H, W, 4) uint8, row 0 = v 0 (tests and debugging)."""

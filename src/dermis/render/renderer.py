@@ -23,27 +23,24 @@ from ..scene.camera import Camera, frame_box
 from ..scene.maps import MAP_KINDS
 from ..scene.scene import Scene
 from . import shader_source, uniforms
+from .prelude import prelude as shader_prelude
+from .samplers import MAP_UNITS, UNITS
+from .uniforms import SKIN_PARAMS
 from .shader_source import set_uniform
 from .context import draw_into, renderer_name, shared_context
-from .frame_block import BLOCK_BINDING as FRAME_BINDING, BLOCK_NAME as FRAME_BLOCK, MAX_SHADOW_MAPS, pack_frame
+from .frame_block import FRAME, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
 from .cells import CoverageCells
-from .map_packs import PACK_SAMPLERS, MapPacks
+from .map_packs import MapPacks
 from .ramps import upload_ramps
 from .texture_space import MAX_TS_SIZE, MIN_TS_SIZE, TextureSpace, auto_ts_size
-from .textures import default_anisotropy, neutral_texture, sampler_name, upload_cube, upload_cube_levels, upload_map
+from .textures import default_anisotropy, neutral_texture, upload_cube, upload_cube_levels, upload_map
 
 ENCODINGS = ("srgb", "linear")
 MAX_SIZE = 8192
 _ENCODE_MODE = {"linear": 0, "srgb": 1, "data": 2}
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 
-# Texture units: the map kinds first, then the renderer's own textures.
-_MAP_UNITS = {kind: unit for unit, kind in enumerate(MAP_KINDS)}
-_OWN_UNITS = {name: len(MAP_KINDS) + i for i, name in enumerate(
-    ("t_ramps", "t_pre_integrated", "t_shadow_penumbra", "t_sss_kernel", "t_sss_source", "t_env_radiance", "t_hdr", "t_hdr_ms", "t_ts_light", "t_ts_mask", "t_ts_dilation", "t_post_mask",
-     "t_shadow_atlas", "t_shadow_depth", *PACK_SAMPLERS, "t_visibility", "t_visibility_ms", "t_vertices", "t_triangles", "t_coverage", "t_cells",
-     "t_half_light", "t_half_visibility", "t_half_geometry"))}
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
@@ -273,7 +270,7 @@ class Renderer:
         self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
         self._shadow_depth_sampler = self.ctx.sampler(repeat_x=False, repeat_y=False, compare_func="",
                                                       filter=(self.ctx.NEAREST, self.ctx.NEAREST))
-        self._params_ubo = self.ctx.buffer(reserve=uniforms.BLOCK_FLOATS * 4)
+        self._params_ubo = self.ctx.buffer(reserve=SKIN_PARAMS.size)
         self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._shadows_key = None  # the frame key the shadow atlas was drawn for
         self._frame_ubo = self.ctx.buffer(reserve=4096)
@@ -346,7 +343,7 @@ class Renderer:
             fragment = "floor.frag"  # same passes, same targets, the least shading there can be
         key = (vertex, fragment, defines, geometry)
         if key not in self._programs:
-            prelude = uniforms.prelude()
+            prelude = shader_prelude()
             d = {name: True for name in defines}
             try:
                 program = self.ctx.program(
@@ -364,11 +361,10 @@ class Renderer:
                     f"the driver ({self.ctx.info.get('GL_RENDERER', '?')}) or the installed shaders are at fault: "
                     "reinstall dermis and report it with `dermis info`",
                     f"GLSL compile failed for {vertex}+{fragment} {sorted(defines)}:\n{log}") from None
-            for name, binding in ((uniforms.BLOCK_NAME, uniforms.BLOCK_BINDING), (FRAME_BLOCK, FRAME_BINDING)):
-                if name in program:
-                    program[name].binding = binding
-            samplers = {sampler_name(kind): unit for kind, unit in _MAP_UNITS.items()} | _OWN_UNITS
-            for name, unit in samplers.items():
+            for block in (SKIN_PARAMS, FRAME):
+                if block.name in program:
+                    program[block.name].binding = block.binding
+            for name, unit in UNITS.items():
                 if name in program:
                     program[name] = unit
             self._programs[key] = program
@@ -479,14 +475,6 @@ class Renderer:
     def camera(self) -> Camera:
         return frame_box(self.scene.camera, *self._bounds, self.size[0] / self.size[1])
 
-    @staticmethod
-    def map_unit(kind: str) -> int:
-        return _MAP_UNITS[kind]
-
-    @staticmethod
-    def own_unit(sampler: str) -> int:
-        return _OWN_UNITS[sampler]
-
     def _skin_pigment_scale(self) -> tuple[float, float, float]:
         """1 / the colour map's 99th percentile per channel (skin-albedo), computed once: a percentile of a
         4K map is not free, and the paper's look never needs it."""
@@ -542,7 +530,7 @@ class Renderer:
         camera = self.camera()
         mm_per_pixel = (2.0 * math.tan(math.radians(camera.fov_y) / 2.0) / self.size[1]
                         * 1000.0 / self.scene.units_per_meter)
-        self._sss_kernel(params).use(location=_OWN_UNITS["t_sss_kernel"])
+        self._sss_kernel(params).use(location=UNITS["t_sss_kernel"])
         # x: the first target into the second; y: the second back into the first, the rest added
         for final, direction, (_, source), (target_fbo, _) in (
                 (False, (1.0, 0.0), sss.scattered[0], sss.scattered[1]),
@@ -550,28 +538,28 @@ class Renderer:
             program = self._program("cells.vert", "sss_blur.frag", frozenset({"SSS_FINAL"}) if final else frozenset())
             draw_into(target_fbo, (0, 0, *self.size))
             target_fbo.clear(0.0, 0.0, 0.0, 0.0)  # the passes write the covered cells; the rest reads as nothing
-            source.use(location=_OWN_UNITS["t_sss_source"])
-            hdr.use(location=_OWN_UNITS["t_hdr"])
-            targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
+            source.use(location=UNITS["t_sss_source"])
+            hdr.use(location=UNITS["t_hdr"])
+            targets.resolved_aux_texture.use(location=UNITS["t_post_mask"])
             set_uniform(program, "u_direction", direction)
             set_uniform(program, "u_mm_per_pixel", mm_per_pixel)
             cells.draw(program)
         return sss.scattered[0][1]
 
     def _bind_textures(self) -> None:
-        for kind, unit in _MAP_UNITS.items():
+        for kind, unit in MAP_UNITS.items():
             self._textures[kind].use(location=unit)
         self._packs.use()
-        self._ramps.use(location=_OWN_UNITS["t_ramps"])
+        self._ramps.use(location=UNITS["t_ramps"])
         pre_integrated, penumbra = self._skin_tables()
-        pre_integrated.use(location=_OWN_UNITS["t_pre_integrated"])
-        penumbra.use(location=_OWN_UNITS["t_shadow_penumbra"])
-        self._env_radiance.use(location=_OWN_UNITS["t_env_radiance"])
-        self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_atlas"])
+        pre_integrated.use(location=UNITS["t_pre_integrated"])
+        penumbra.use(location=UNITS["t_shadow_penumbra"])
+        self._env_radiance.use(location=UNITS["t_env_radiance"])
+        self._shadow_atlas.use(location=UNITS["t_shadow_atlas"])
         # the same depths read as numbers, not compared: how deep the shaded point lies behind the
         # light's first surface (transmittance)
-        self._shadow_atlas.use(location=_OWN_UNITS["t_shadow_depth"])
-        self._shadow_depth_sampler.use(location=_OWN_UNITS["t_shadow_depth"])
+        self._shadow_atlas.use(location=UNITS["t_shadow_depth"])
+        self._shadow_depth_sampler.use(location=UNITS["t_shadow_depth"])
 
     def _shadow_pass(self, projections) -> None:
         """PASS 1: depth from each shadowing light."""
@@ -661,7 +649,7 @@ class Renderer:
         with self._pass("ts-light"):
             ts.light_pass(self, skin, coverage)
         with self._pass("ts-dilate"):
-            ts.dilate_pass(self, dilate, _OWN_UNITS)
+            ts.dilate_pass(self, dilate)
         if params.enabled("sum-of-gaussians"):
             from ..optics.gaussians import diffusion_stages, medium_gaussians
             from ..optics.medium import SKIN1
@@ -670,10 +658,10 @@ class Renderer:
             with self._pass("ts-gaussians"):
                 ts.gaussian_pass(self, self._program("cells.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"})),
                                  self._program("cells.vert", "ts_sum.frag"),
-                                 self._program("fullscreen.vert", "ts_downsample.frag"), stages, _OWN_UNITS)
+                                 self._program("fullscreen.vert", "ts_downsample.frag"), stages)
         else:
             with self._pass("ts-blur"):
-                ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"], _OWN_UNITS)
+                ts.blur_pass(self, blur, params["ts_blur_mm"], params["ts_blur_min"])
         return ts
 
     def _texture_space_layer(self, ts: TextureSpace, spec, params, encoding: str) -> np.ndarray:
@@ -728,8 +716,8 @@ class Renderer:
         targets = self._ensure_targets()
         ctx = self.ctx
         projections = self._upload_frame(params, layer)
-        self._params_ubo.bind_to_uniform_block(uniforms.BLOCK_BINDING)
-        self._frame_ubo.bind_to_uniform_block(FRAME_BINDING)
+        self._params_ubo.bind_to_uniform_block(SKIN_PARAMS.binding)
+        self._frame_ubo.bind_to_uniform_block(FRAME.binding)
 
         self.last_timings, self.last_gpu_timings = {}, {}
         # --- PASS 0 (only when its inputs changed): the map packs the skin shader reads
@@ -750,7 +738,7 @@ class Renderer:
             if spec.texture_space:
                 return self._texture_space_layer(ts, spec, params, encoding)
             self._bind_textures()
-            ts.blurred.use(location=_OWN_UNITS["t_ts_light"])
+            ts.blurred.use(location=UNITS["t_ts_light"])
             defines = defines | {"TS_FINAL"}
 
         # --- PASS 3 (and 4): shade the skin, resolved into HDR (or multisampled, drawing forward).
@@ -781,10 +769,10 @@ class Renderer:
                 if not visibility:
                     ctx.copy_framebuffer(targets.resolved_aux, targets.forward.msaa_views[1])
                 blur = self._program("fullscreen.vert", "post_blur.frag")
-                targets.resolved_aux_texture.use(location=_OWN_UNITS["t_post_mask"])
+                targets.resolved_aux_texture.use(location=UNITS["t_post_mask"])
                 for (fbo, texture), direction in zip(targets.post, ((1.0, 0.0), (0.0, 1.0))):
                     draw_into(fbo, (0, 0, *self.size))
-                    hdr.use(location=_OWN_UNITS["t_hdr"])
+                    hdr.use(location=UNITS["t_hdr"])
                     set_uniform(blur, "u_direction", direction)
                     self._fullscreen(blur)
                     hdr = texture
@@ -802,7 +790,7 @@ class Renderer:
                     hdr = targets.resolved_texture
                 fbo, texture = targets.post[1] if hdr is targets.post[0][1] else targets.post[0]
                 draw_into(fbo, (0, 0, *self.size))
-                hdr.use(location=_OWN_UNITS["t_hdr"])
+                hdr.use(location=UNITS["t_hdr"])
                 if fxaa_cells is not None:
                     fbo.clear(0.0, 0.0, 0.0, 0.0)
                     fxaa_cells.draw(self._program("cells.vert", "post_fxaa.frag"))
@@ -824,10 +812,10 @@ class Renderer:
             if hdr is None:
                 post = self._program(vertex, "post_output.frag", frozenset({"RESOLVE_SAMPLES"}))
                 set_uniform(post, "u_samples", self.samples)
-                targets.forward.msaa_texture.use(location=_OWN_UNITS["t_hdr_ms"])
+                targets.forward.msaa_texture.use(location=UNITS["t_hdr_ms"])
             else:
                 post = self._program(vertex, "post_output.frag")
-                hdr.use(location=_OWN_UNITS["t_hdr"])
+                hdr.use(location=UNITS["t_hdr"])
             set_uniform(post, "u_encode", _ENCODE_MODE[mode])
             if over_cells:
                 out.clear(*encoded_background(params, mode), 0.0)
@@ -856,9 +844,9 @@ class Renderer:
             if multisampled:  # resolved, an id is > 0 where any sample shows a triangle
                 ctx.copy_framebuffer(v.coverage, v.visibility)
             v.cells.find(v.coverage_texture if multisampled else v.visibility_texture)
-        v.visibility_texture.use(location=_OWN_UNITS["t_visibility_ms" if multisampled else "t_visibility"])
-        self._vertex_table.use(location=_OWN_UNITS["t_vertices"])
-        self._triangle_table.use(location=_OWN_UNITS["t_triangles"])
+        v.visibility_texture.use(location=UNITS["t_visibility_ms" if multisampled else "t_visibility"])
+        self._vertex_table.use(location=UNITS["t_vertices"])
+        self._triangle_table.use(location=UNITS["t_triangles"])
         if half_rate:
             with self._pass("shade-half-rate"):
                 self._shade_half_rate(targets, v, defines - {"SEPARABLE_SSS"}, multisampled)
@@ -884,7 +872,7 @@ class Renderer:
         half.cells.draw(program)
         for name, texture in (("t_half_light", half.light), ("t_half_visibility", half.visibility),
                               ("t_half_geometry", half.geometry)):
-            texture.use(location=_OWN_UNITS[name])
+            texture.use(location=UNITS[name])
 
     def _shade_forward(self, targets, defines, cull, post_blur):
         """PASS 3: the skin shader on every fragment drawn, into the multisampled target; 4: resolve

@@ -19,6 +19,7 @@ import numpy as np
 from .cells import CoverageCells
 from .context import draw_into
 from .shader_source import set_uniform
+from .samplers import UNITS
 
 MIN_TS_SIZE, MAX_TS_SIZE = 64, 4096
 HALF_RES_SIGMA_MM = 0.6  # the sum of Gaussians goes on at half resolution once its light is this smooth
@@ -101,7 +102,7 @@ class TextureSpace:
     def _find_dilation_sources(self, renderer) -> None:
         """The dilation map from the layout's coverage in ``self.light`` (ts_dilate_find.frag)."""
         find = renderer._program("fullscreen.vert", "ts_dilate_find.frag")
-        self.light.use(location=renderer.own_unit("t_ts_light"))
+        self.light.use(location=UNITS["t_ts_light"])
         draw_into(self.fbo_dilation, (0, 0, self.size, self.size))
         set_uniform(find, "u_radius", DILATE_TEXELS)
         renderer._fullscreen(find)
@@ -112,26 +113,26 @@ class TextureSpace:
             self.cells = CoverageCells(renderer, (self.size, self.size))
         self.cells.find(coverage, channel=3)
 
-    def dilate_pass(self, renderer, dilate_program, units) -> None:
+    def dilate_pass(self, renderer, dilate_program) -> None:
         """PASS TS-2: fill the texels around each island from its nearest covered texel; then find
         the cells holding light this frame, which TS-3 is drawn over."""
-        self.light.use(location=units["t_ts_light"])
+        self.light.use(location=UNITS["t_ts_light"])
         draw_into(self.fbo_dilated, (0, 0, self.size, self.size))
-        self.aux.use(location=units["t_ts_mask"])
-        self.dilation.use(location=units["t_ts_dilation"])
+        self.aux.use(location=UNITS["t_ts_mask"])
+        self.dilation.use(location=UNITS["t_ts_dilation"])
         renderer._fullscreen(dilate_program)
         self.find_cells(renderer, self.light)
 
-    def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float, units) -> None:
+    def blur_pass(self, renderer, blur_program, radius_mm: float, radius_min: float) -> None:
         """PASS TS-3: the spatially varying separable blur of the dilated light, u then v."""
         set_uniform(blur_program, "u_radius_mm", float(radius_mm))
         set_uniform(blur_program, "u_radius_min", float(radius_min))
-        self.dilated_aux.use(location=units["t_ts_mask"])
+        self.dilated_aux.use(location=UNITS["t_ts_mask"])
         for source, fbo, direction in ((self.dilated_light, self.fbo_half, (1.0, 0.0)),
                                        (self.half, self.fbo_blurred, (0.0, 1.0))):
             draw_into(fbo, (0, 0, self.size, self.size))
             fbo.clear(0.0, 0.0, 0.0, 0.0)
-            source.use(location=units["t_ts_light"])
+            source.use(location=UNITS["t_ts_light"])
             set_uniform(blur_program, "u_direction", direction)
             # the lit cells only: dilated texels past them stay empty, which the final pass's
             # lookup (divided by coverage) and the blur's taps (weighted by it) both ignore
@@ -146,7 +147,7 @@ class TextureSpace:
             out.append((self.ctx.framebuffer(color_attachments=[t]), t))
         return out
 
-    def gaussian_pass(self, renderer, blur_program, sum_program, down_program, stages, units) -> None:
+    def gaussian_pass(self, renderer, blur_program, sum_program, down_program, stages) -> None:
         """PASS TS-3, sum of Gaussians [d'Eon et al. 2007]: the dilated light blurred by a chain of
         separable Gaussians (``stages``: the extra sigma in mm of each over the last, and its weights
         per channel), each added into ``self.blurred`` with its weights. The chain uses ts_blur.frag
@@ -173,19 +174,19 @@ class TextureSpace:
         smooth_mm2 = 0.0  # the variance the chain's light has been blurred by so far
         for i, (sigma_mm, weights) in enumerate(merge_fine_stages(stages)):
             if level == "full" and smooth_mm2 >= HALF_RES_SIGMA_MM ** 2 and half_size < self.size:
-                current, mask = self._downsample(renderer, down_program, current, units)
+                current, mask = self._downsample(renderer, down_program, current)
                 resolution, level = half_size, "half"
             if sigma_mm > 0.0:
                 targets = self.stages[level]
                 program = blur_program if level == "full" else whole_blur
                 set_uniform(program, "u_radius_mm", 2.0 * sigma_mm)  # the shader's radius is 2 sigma
-                mask.use(location=units["t_ts_mask"])
+                mask.use(location=UNITS["t_ts_mask"])
                 out_fbo, out_texture = targets[i % 2]
                 u_fbo, u_texture = targets[2]
                 for source, fbo, direction in ((current, u_fbo, (1.0, 0.0)), (u_texture, out_fbo, (0.0, 1.0))):
                     draw_into(fbo, (0, 0, resolution, resolution))
                     fbo.clear(0.0, 0.0, 0.0, 0.0)
-                    source.use(location=units["t_ts_light"])
+                    source.use(location=UNITS["t_ts_light"])
                     set_uniform(program, "u_direction", direction)
                     if level == "full":
                         self.cells.draw(program)
@@ -196,13 +197,13 @@ class TextureSpace:
             draw_into(self.fbo_blurred, (0, 0, self.size, self.size))
             ctx.enable(ctx.BLEND)
             ctx.blend_func = ctx.ONE, ctx.ONE
-            current.use(location=units["t_ts_light"])
+            current.use(location=UNITS["t_ts_light"])
             set_uniform(sum_program, "u_weights", weights)
             set_uniform(sum_program, "u_target_size", (float(self.size), float(self.size)))
             self.cells.draw(sum_program)
             ctx.disable(ctx.BLEND)
 
-    def _downsample(self, renderer, down_program, light, units):
+    def _downsample(self, renderer, down_program, light):
         """The chain's light and the stretch map at half resolution, each 2x2 averaged by one bilinear
         fetch (ts_downsample.frag; the stretch's millimetres per texel doubled)."""
         half_size = max(self.size // 2, 1)
@@ -210,7 +211,7 @@ class TextureSpace:
         for source, (fbo, texture), scale in ((light, self.stages["half_light"], (1.0, 1.0, 1.0, 1.0)),
                                               (self.dilated_aux, self.stages["half_mask"], (1.0, 2.0, 2.0, 1.0))):
             draw_into(fbo, (0, 0, half_size, half_size))
-            source.use(location=units["t_ts_light"])
+            source.use(location=UNITS["t_ts_light"])
             set_uniform(down_program, "u_scale", scale)
             renderer._fullscreen(down_program)
             out.append(texture)

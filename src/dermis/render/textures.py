@@ -18,11 +18,6 @@ def default_anisotropy(renderer_name: str) -> float:
     return 1.0 if any(name in renderer_name.lower() for name in SOFTWARE_RASTERIZERS) else 16.0
 
 
-def sampler_name(kind: str) -> str:
-    """GLSL sampler uniform of a map kind: ``normal-blurred`` -> ``t_normal_blurred``."""
-    return "t_" + kind.replace("-", "_")
-
-
 def _finish(texture, mipmaps: bool = True, anisotropy: float = 1.0):
     if mipmaps:
         texture.build_mipmaps()

@@ -1,7 +1,6 @@
 // Which cells of a target hold coverage: 1 where any texel of the cell has coverage. Passes that only matter where there is coverage are then drawn over those
 // cells alone (cells.vert): on a software rasteriser every 4x4 block a draw touches runs the
 // whole fragment shader, so drawing the background costs as much as drawing the skin.
-uniform sampler2D t_coverage;   // > 0 where covered (the channel read: u_channel)
 uniform int u_cell;             // cell side in texels
 uniform int u_channel;          // 0: r, 3: a
 uniform int u_margin;           // texels around the cell that count too (a pass reaching its neighbours)

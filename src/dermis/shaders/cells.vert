@@ -2,7 +2,6 @@
 // in_corner = which corner. A cell without coverage collapses to a point, which draws nothing.
 layout(location = 0) in vec2 in_cell;
 layout(location = 1) in vec2 in_corner;
-uniform sampler2D t_cells;
 uniform int u_cell;
 uniform vec2 u_viewport;   // texels of the target
 

@@ -6,17 +6,6 @@
 in vec2 v_uv;
 layout(location = 0) out vec4 out_pack;
 
-uniform sampler2D t_normal;
-uniform sampler2D t_height;
-uniform sampler2D t_normal_blurred;
-uniform sampler2D t_specular;
-uniform sampler2D t_roughness;
-uniform sampler2D t_ao;
-uniform sampler2D t_perspiration;
-uniform sampler2D t_ear_mask;
-uniform sampler2D t_nose_mask;
-uniform sampler2D t_curvature;
-
 float grey(sampler2D map, vec2 uv) { return textureLod(map, uv, 0.0).r; }
 
 void main() {

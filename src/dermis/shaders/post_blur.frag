@@ -1,8 +1,6 @@
 // §6 Post-process blur: "based on the translucency factor from equation 4 these parts of the
 // rendering are blurred during post-processing; the alpha value of the first pass is used to
 // transfer this factor" (here a second target, so alpha can stay coverage). Separable gaussian.
-uniform sampler2D t_hdr;         // premultiplied linear colour, a = coverage
-uniform sampler2D t_post_mask;   // r = Eq. 4's translucency factor (as a 0..1 mask)
 uniform vec2 u_direction;        // (1, 0) then (0, 1)
 
 layout(location = 0) out vec4 out_color;

@@ -3,7 +3,6 @@
 // along it, kept only if they stay within the neighbourhood's luma range. For a one-sample visibility
 // buffer, instead of 4x MSAA. Runs on the linear HDR image before exposure; luma is sqrt(luminance),
 // near enough perceptual for finding edges.
-uniform sampler2D t_hdr;   // premultiplied linear colour, a = coverage
 
 layout(location = 0) out vec4 out_color;
 

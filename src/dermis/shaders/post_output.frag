@@ -4,10 +4,7 @@
 
 #ifdef RESOLVE_SAMPLES
 // the multisampled shading target, averaged here: one pass instead of a resolve and this one
-uniform sampler2DMS t_hdr_ms;
 uniform int u_samples;
-#else
-uniform sampler2D t_hdr;
 #endif
 uniform int u_encode;   // 0: linear light (EXR), 1: sRGB-encoded (8-bit PNG), 2: data layer, as written
 

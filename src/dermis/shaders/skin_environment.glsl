@@ -1,7 +1,5 @@
 // §3.2 and §4 Environment light from cube maps [Dietrich 2002] (bake/environment.py makes them).
 
-uniform samplerCube t_env_radiance;     // radiance, mip-mapped: coarse levels are the blurred cube
-
 // Contrast around the mean and saturation around the luminance, as the paper adjusts its cube.
 vec3 adjust_contrast_saturation(vec3 c, vec3 mean, float contrast, float saturation) {
     vec3 x = max(mean + (c - mean) * contrast, 0.0);

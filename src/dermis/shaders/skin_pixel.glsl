@@ -12,15 +12,8 @@
 #include "skin_pre_integrated.glsl"
 #include "skin_specular.glsl"
 #include "skin_translucency.glsl"
-
-uniform sampler2D t_color;            // sRGB textures decode to linear when sampled
-uniform sampler2D t_sss;
-uniform sampler2D t_color_saturated;
-// The other maps, packed (render/map_packs.py): rg detail normal (normal map + bump), ba blurred
-// normal; oiliness, diffuse roughness, AO, perspiration noise; ear mask, nose mask, height, curvature.
-uniform sampler2D t_normal_pack;
-uniform sampler2D t_surface_pack;
-uniform sampler2D t_mask_pack;
+// The maps it reads (declared in the prelude, render/samplers.py): the colour, SSS and saturated colour
+// maps, and the others packed (render/map_packs.py) into the normal, surface and mask packs.
 
 struct SkinPixel {
     vec3 world_pos;

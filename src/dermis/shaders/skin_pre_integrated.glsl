@@ -2,8 +2,6 @@
 // diffusion profile. The table D(N.L, curvature) is integrated in numpy from the skin's own profile
 // (optics/pre_integrated.py: columns at N.L = (i + 1/2) / W * 2 - 1, rows at curvature j / (H - 1) * max).
 
-uniform sampler2D t_pre_integrated;
-
 // D per channel, replacing Lambert's max(N.L, 0): multiplied by the irradiance, the albedo and 1 / pi.
 vec3 diffuse_pre_integrated(sampler2D table, float NoL, float curvature_per_mm, float max_curvature_per_mm) {
     vec2 size = vec2(textureSize(table, 0));

@@ -5,8 +5,6 @@
 #define RAMP_OUTDOOR 1.0
 #define RAMP_SSS 2.0
 
-uniform sampler2D t_ramps;
-
 // Look a ramp up at x in [0, 1], texel centres honoured so 0 and 1 hit the end colours.
 // A fractional row interpolates linearly between two neighbouring rows (one fetch).
 vec4 ramp_lookup(sampler2D ramps, float row, float x) {

@@ -7,10 +7,6 @@
 #include "shading_paper.glsl"
 #include "shading_physical.glsl"
 
-#ifdef TS_FINAL
-uniform sampler2D t_ts_light;         // §6: the blurred texture-space diffuse light
-#endif
-
 // The skin at surface point s as every model sees it, Eq. 1 applied.
 SkinPixel skin_pixel(SurfacePoint s, LightVisibility vis) {
     SkinPixel p = read_skin_pixel(s, vis);

@@ -1,8 +1,5 @@
 // §3.3 Shadow maps [Ahokas 2002], PCF-filtered, with a normal-offset bias. The maps lie side
 // by side in one depth atlas (render/renderer.py), MAX_SHADOW_MAPS wide.
-#define MAX_SHADOW_MAPS 2
-
-uniform sampler2DShadow t_shadow_atlas;
 
 // Percentage-closer filtering of map `slot`: 4 hardware-compared taps, each itself a bilinear
 // 2x2 PCF, on a rotated square of radius `radius` texels; coord is the light-space position in

@@ -4,8 +4,6 @@
 // lit fraction i / (W - 1), rows at disc radii on a log scale) turns that into the profile's edge
 // response per channel, and its alpha keeps the position for the specular's sharp shadow.
 
-uniform sampler2D t_shadow_penumbra;
-
 #define PENUMBRA_TAPS 8
 
 // Interleaved gradient noise [Jimenez 2014]: a per-pixel angle that turns the disc, so its taps' few

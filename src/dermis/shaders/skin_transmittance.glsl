@@ -4,8 +4,6 @@
 // behind glows, a nose the head hides from the light stays dark.
 #include "frame.glsl"
 
-uniform sampler2D t_shadow_depth;     // the shadow atlas' depths as numbers (no comparison)
-
 // T(s) / A per channel for a thickness of s mm [Christensen & Burley 2015 integrated over the exit plane,
 // optics/transmittance.py]: e^(-s/d) / 4 + 3 e^(-s/(3d)) / 4. Multiplied by the irradiance, the albedo,
 // the wrap and 1 / pi.

@@ -1,20 +1,12 @@
 // Separable screen-space subsurface scattering [Jimenez et al. 2015]: the diffuse light (over the
-// colour's entry filter, skin.frag) blurred along
-// u_direction with a kernel from the skin's profile (optics/separable_kernel.py), its offsets in mm on
+// colour's entry filter, skin_outputs.glsl) blurred along u_direction with a kernel from the skin's profile (optics/separable_kernel.py), its offsets in mm on
 // the skin turned into pixels by each pixel's distance to the eye, so a millimetre is a millimetre at
 // any zoom. Run twice: along x into a float target, then along y, adding the light that does not
 // scatter (SSS_FINAL).
 #include "frame.glsl"
 #include "separable_sss.glsl"
-
-uniform sampler2D t_sss_source;    // rgb: diffuse light times coverage; a: distance to the eye, scene units (0: none)
-uniform sampler2D t_sss_kernel;    // n x 1: rgb the weights per channel, a the offset in mm
 uniform vec2 u_direction;          // (1, 0) then (0, 1)
 uniform float u_mm_per_pixel;      // mm one pixel spans at a distance of one scene unit
-#ifdef SSS_FINAL
-uniform sampler2D t_hdr;           // the light that does not scatter (specular, ...), premultiplied, a coverage
-uniform sampler2D t_post_mask;     // gba: the exit's filter, sqrt(albedo), times coverage (skin.frag)
-#endif
 
 layout(location = 0) out vec4 out_color;
 

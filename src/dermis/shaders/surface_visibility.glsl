@@ -4,12 +4,7 @@
 // pixel's view ray with its triangle, with ray differentials for texture filtering.
 #include "frame.glsl"
 #include "surface_point.glsl"
-
-uniform sampler2D t_visibility;        // the ids, one sample (VISIBILITY_MS undefined)
-uniform sampler2DMS t_visibility_ms;   // the ids, several samples
 uniform int u_samples;                 // samples per pixel (1 when not multisampled)
-uniform sampler2D t_vertices;          // 3 texels a vertex: (position, u), (normal, v), tangent
-uniform sampler2D t_triangles;         // 1 texel a triangle: its 3 vertex indices (exact floats)
 
 ivec2 table_texel(int index, int width, int per_item, int k) {
     int per_row = width / per_item;
@@ -74,9 +69,6 @@ float visibility_id(ivec2 p, int i) {
 
 #ifdef DIFFUSE_UPSAMPLED
 #include "upsample_bilateral.glsl"
-uniform sampler2D t_half_light;        // rgb: the half-rate diffuse light, a: 1 where a surface was shaded
-uniform sampler2D t_half_visibility;   // each light's sharp shadow there
-uniform sampler2D t_half_geometry;     // xyz: its geometric normal, a: its distance to the eye
 
 // half-rate-diffuse, the full-rate pass: the diffuse light and the shadows upsampled from the
 // half-rate pass, in place of shading them here

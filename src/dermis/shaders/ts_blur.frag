@@ -1,8 +1,6 @@
 // §6 The spatially varying blur that stands in for subsurface scattering: a separable gaussian
 // whose width comes from the mask (alpha from sssFactor and translucency) and is measured in
 // millimetres on the skin, so it is the same whatever the UV density (the stretch map).
-uniform sampler2D t_ts_light;   // rgb light, a = coverage (1 on islands and their dilated border)
-uniform sampler2D t_ts_mask;    // r = mask, g/b = mm per texel along u/v
 uniform vec2 u_direction;       // (1, 0) then (0, 1)
 uniform float u_radius_mm;      // blur radius (2 sigma) where the mask is 1
 uniform float u_radius_min;     // fraction of the radius where the mask is 0

@@ -5,9 +5,6 @@
 //
 // Which texel feeds which depends only on the UV layout, so the search runs once
 // (ts_dilate_find.frag, into t_ts_dilation) and each frame's dilation is a few fetches through it.
-uniform sampler2D t_ts_light;      // rgb light, a = coverage
-uniform sampler2D t_ts_mask;       // r = blur mask, g/b = mm per texel along u/v, a = coverage
-uniform sampler2D t_ts_dilation;   // the map of ts_dilate_find.frag
 
 layout(location = 0) out vec4 out_light;
 layout(location = 1) out vec4 out_mask;

@@ -1,7 +1,6 @@
 // §6 The dilation map (ts_dilate.frag reads it): for every empty texel near a UV island, the
 // nearest covered texel q and its mirror 2q - p. It depends only on the UV layout, so this search
 // of u_radius texels around each texel runs once per layout, not each frame.
-uniform sampler2D t_ts_light;   // the layout's coverage in a
 uniform int u_radius;           // texels searched
 
 // xy: the nearest covered texel q, zw: its mirror 2q - p when that is covered too (else -1);

@@ -1,6 +1,5 @@
 // Texture-space sum of Gaussians: a map at half resolution, each texel the mean of the 2x2 below it
 // (one bilinear fetch at their shared corner), times u_scale (the stretch map's mm per texel double).
-uniform sampler2D t_ts_light;
 uniform vec4 u_scale;
 
 layout(location = 0) out vec4 out_value;

@@ -1,0 +1,30 @@
+"""What every program gets after its #version line: every CPU-GPU contract, generated.
+
+The parameter block (uniforms.py), the frame block with its array lengths (frame_block.py), the
+samplers (samplers.py), the layer indices and the tables' ranges: the GLSL never declares them
+itself, so a layout changed on the Python side changes the shaders with it.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from ..optics.pre_integrated import MAX_CURVATURE_PER_MM
+from ..optics.shadow_penumbra import PENUMBRA_MM_RANGE
+from ..params import LAYERS
+from . import uniforms
+from .frame_block import FRAME, glsl_defines
+from .samplers import glsl_declarations
+
+
+def layer_defines() -> str:
+    """``#define LAYER_<NAME> <index>`` for every layer of the table."""
+    return "\n".join(f"#define LAYER_{l.name.upper().replace('-', '_')} {i}" for i, l in enumerate(LAYERS))
+
+
+@lru_cache(maxsize=1)
+def prelude() -> str:
+    constants = (f"#define MAX_CURVATURE_PER_MM {MAX_CURVATURE_PER_MM:.6f}\n"
+                 f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})")
+    return "\n".join((glsl_defines(), uniforms.glsl_declaration(), FRAME.glsl(), glsl_declarations(),
+                      layer_defines(), constants))
