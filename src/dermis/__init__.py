@@ -17,9 +17,9 @@ headless OpenGL renderer.
 from .errors import DermisError
 from .params import Params
 from .scene.scene import MapRequest, Scene, load_scene
+from .version import __version__
 
 __all__ = ["DermisError", "MapRequest", "Params", "Renderer", "Scene", "load_scene", "write_image"]
-__version__ = "0.1.0"
 
 
 def __getattr__(name):

@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from .. import __version__
+from ..version import __version__
 from ..images import atomic_path
 
 
