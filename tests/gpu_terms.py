@@ -41,7 +41,7 @@ def eval_glsl(ctx, includes: list[str], body: str, inputs: dict[str, np.ndarray]
         textures.append((name, unit, tex))
         decls.append(f"uniform sampler2D in_{name};")
         fetches.append(f"vec4 {name} = texelFetch(in_{name}, p, 0);")
-    include_text = "\n".join(shader_source.expand(name) for name in includes)
+    include_text = shader_source.expand_all(includes)
     fragment = "\n".join(
         [shader_source.GLSL_VERSION, prelude(), include_text, *decls,
          "out vec4 out_result;",

@@ -55,6 +55,12 @@ def expand(name: str, _included: set[str] | None = None) -> str:
     return _INCLUDE.sub(include, _read(name))
 
 
+def expand_all(names) -> str:
+    """Several files' text one after another, each included file once among them all."""
+    included: set[str] = set()
+    return "\n".join(expand(name, included) for name in names if name not in included)
+
+
 def build(name: str, defines: dict[str, object] | None = None, prelude: str = "") -> str:
     """Full source: version line, defines, generated declarations, then the expanded file."""
     lines = [GLSL_VERSION]

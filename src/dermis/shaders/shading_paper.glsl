@@ -13,6 +13,9 @@
 #include "skin_translucency.glsl"
 #include "skin_rim.glsl"
 
+const float BEAD_MIRROR = 0.2;      // of the environment a sweat bead mirrors, sharply (§4)
+const float GLOW_ENV_LOD = 2.0;     // the environment's mip seen through the ears and nose (§5.2, by -V)
+
 // Eq. 1: where the skin is dark, the blurred normal and the saturated colour take over.
 void paper_surface(inout SkinPixel p) {
 #ifdef TECH_BACKSCATTER
@@ -61,7 +64,7 @@ void paper_pixel(SkinPixel p, SkinDirect direct, inout SkinLayers layers) {
 #endif
     // §4 the beads also mirror the environment, sharply: they sparkle wherever they are
     layers.perspiration = u_sweat_intensity * (direct.lobes.perspiration +
-        p.beads * 0.2 * env_reflection(t_env_radiance, R, 1.0, vec3(u_env_mean.a), 1.0));
+        p.beads * BEAD_MIRROR * env_reflection(t_env_radiance, R, 1.0, vec3(u_env_mean.a), 1.0));
     float facing = facing_ratio(p.N, p.V);
 #ifdef TECH_SSS
     float factor = sss_factor(facing, p.luminance, u_softness_min, u_softness_max);
@@ -72,7 +75,7 @@ void paper_pixel(SkinPixel p, SkinDirect direct, inout SkinLayers layers) {
 #endif
 #ifdef TECH_TRANSLUCENCY
     layers.translucency = p.sss_map * (direct.lobes.glow * u_translucency_intensity / PI
-                                       + u_translucency_env * p.tmap * textureLod(t_env_radiance, -p.V, 2.0).rgb);
+                                       + u_translucency_env * p.tmap * textureLod(t_env_radiance, -p.V, GLOW_ENV_LOD).rgb);
 #endif
 #ifdef TECH_RIM
     layers.rim = u_rim_intensity * p.occlusion * rim_light(facing, u_rim_power, u_rim_color);

@@ -10,12 +10,16 @@
 #include "skin_transmittance.glsl"
 #include "skin_environment.glsl"
 
-// The oiliness map (neutral 0.25) scales the lobes' strength and, oilier, smooths them a little.
+// The oiliness map scales the lobes' strength (its neutral value: 1x, at most MAX_OIL_GAIN) and,
+// oilier, smooths them a little: roughness x OIL_ROUGHNESS.x for dry skin to .y at oiliness 0.5 and over.
+const float NEUTRAL_OILINESS = 0.25;   // the oiliness map's neutral value (scene/maps.py)
+const float MAX_OIL_GAIN = 4.0;
+const vec2 OIL_ROUGHNESS = vec2(1.15, 0.85);
 float physical_specular_roughness(float oiliness) {
-    return u_spec_roughness * mix(1.15, 0.85, clamp(oiliness * 2.0, 0.0, 1.0));
+    return u_spec_roughness * mix(OIL_ROUGHNESS.x, OIL_ROUGHNESS.y, clamp(oiliness * 2.0, 0.0, 1.0));
 }
 float physical_specular_strength(float oiliness) {
-    return u_spec_strength * min(oiliness / 0.25, 4.0);
+    return u_spec_strength * min(oiliness / NEUTRAL_OILINESS, MAX_OIL_GAIN);
 }
 
 // One light's share (skin_shading.glsl's light loop), after the paper's.

@@ -1,4 +1,10 @@
 // §3.2 Backscattering, Eq. 1: detail fades where the skin is dark.
+#include "common_color.glsl"
+
+// The derived saturated map (no second colour map in the scene): chroma around the luminance scaled
+// by this, then reddened, as the paper's hand-painted second map looks against its first.
+const float DERIVED_SATURATION = 1.6;
+const vec3 DERIVED_REDDENING = vec3(1.08, 0.9, 0.85);
 
 // Eq. 1: normal = luminance * originalNormal + (1 - luminance) * blurredNormal.
 // strength scales how far a dark texel moves toward the blurred normal.
@@ -15,7 +21,7 @@ vec3 backscatter_color(float luminance, vec3 color, vec3 saturated_color, float 
 
 // The saturated, reddish second colour map, derived when a scene has none.
 vec3 saturate_skin_color(vec3 color) {
-    float y = dot(color, vec3(0.2126, 0.7152, 0.0722));
-    vec3 saturated = max(y + (color - y) * 1.6, 0.0);
-    return saturated * vec3(1.08, 0.9, 0.85);
+    float y = luminance(color);
+    vec3 saturated = max(y + (color - y) * DERIVED_SATURATION, 0.0);
+    return saturated * DERIVED_REDDENING;
 }

@@ -1,9 +1,10 @@
 // §3.2 and §4 Environment light from cube maps [Dietrich 2002] (bake/environment.py makes them).
+#include "common_color.glsl"
 
 // Contrast around the mean and saturation around the luminance, as the paper adjusts its cube.
 vec3 adjust_contrast_saturation(vec3 c, vec3 mean, float contrast, float saturation) {
     vec3 x = max(mean + (c - mean) * contrast, 0.0);
-    float y = dot(x, vec3(0.2126, 0.7152, 0.0722));
+    float y = luminance(x);
     return max(y + (x - y) * saturation, 0.0);
 }
 
@@ -29,7 +30,7 @@ vec3 env_diffuse(vec3 irradiance, vec3 mean, float contrast, float saturation) {
 // flat spectrum (grey: the oil film reflects all wavelengths alike).
 vec3 env_reflection(samplerCube radiance, vec3 R, float blur_lod, vec3 mean, float contrast) {
     vec3 c = textureLod(radiance, R, blur_lod).rgb;
-    float y = dot(c, vec3(0.2126, 0.7152, 0.0722));
-    float m = dot(mean, vec3(0.2126, 0.7152, 0.0722));
+    float y = luminance(c);
+    float m = luminance(mean);
     return vec3(max(m + (y - m) * contrast, 0.0));
 }

@@ -3,6 +3,8 @@
 // for the separable SSS passes; the diffuse light, shadows and surface of the half-rate pass.
 #include "skin_layers.glsl"
 
+const float GLOW_MASK_GAIN = 8.0;   // translucency luminance -> the post-blur mask (saturates at 1/8)
+
 layout(location = 0) out vec4 out_color;
 // Second target. Screen passes: r = the post-process blur mask (Eq. 4's translucency factor,
 // §6 "the alpha value of the first pass"). Texture-space pass: r = the blur mask from sssFactor
@@ -32,7 +34,7 @@ void write_uncovered() {
 void write_skin(SurfacePoint s, SkinPixel p, LightVisibility vis, SkinLayers layers, float coverage) {
     float distance = length(p.world_pos - u_camera_pos.xyz);
     vec3 color = layers.diffuse + layers.specular + layers.perspiration + layers.sss + layers.translucency + layers.rim;
-    float glow_mask = clamp(luminance(layers.translucency) * 8.0, 0.0, 1.0);
+    float glow_mask = clamp(luminance(layers.translucency) * GLOW_MASK_GAIN, 0.0, 1.0);
 #if defined(TS_IRRADIANCE)
     // §6: "the alpha value is created from the values of sssFactor and translucency"
     float mm = 1000.0 / u_scene.x;
