@@ -1,20 +1,30 @@
-"""Regenerate docs/techniques.md and the README/docs pictures from the one parameter table.
+"""Regenerate the docs: docs/techniques.md and the README/docs pictures from the one parameter table, and every
+number the docs quote about accuracy and cost from the stored measurements.
 
-    python scripts/make_docs.py            # needs ../shared for the real-head picture (skipped without)
+    python scripts/make_docs.py            # everything (needs ../shared for the real-head pictures; skipped without)
+    python scripts/make_docs.py --numbers  # only the measured numbers: seconds, no rendering
+    python scripts/make_docs.py --check    # exit 1 if a doc is not what the measurements generate
 
-Every table row comes from dermis.params; every picture is rendered by dermis itself.
+Every table row comes from dermis.params; every picture is rendered by dermis itself. docs/accuracy.md,
+docs/performance.md and the README's "Accuracy against a path tracer" and "Speed" sections are generated
+from their templates in docs/templates/ and the measurement files: docs/images/accuracy/results.json
+(``scripts/make_references.py --report``) and docs/measurements/*.json (each record names, in its
+``source``, the command that measured it; the benchmarks write theirs with ``--record``). Edit a template,
+or measure again, then run this; tests/test_docs.py fails where a doc and its measurements disagree.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import math
+import re
+import statistics
+import sys
+import textwrap
 from pathlib import Path
 
-import numpy as np
-
-from dermis.images import write_png
 from dermis.params import LAYERS, PARAMETERS, PRESETS, TECHNIQUES
-from dermis.render.renderer import Renderer
-from dermis.scene.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -106,6 +116,12 @@ def parameter_rows(names) -> list[str]:
 
 
 def render_pictures(ctx=None) -> None:
+    import numpy as np
+
+    from dermis.images import write_png
+    from dermis.render.renderer import Renderer
+    from dermis.scene.scene import load_scene
+
     (IMAGES / "layers").mkdir(parents=True, exist_ok=True)
     scene = load_scene()
     with Renderer(scene, size=(480, 480)) as renderer:
@@ -147,6 +163,12 @@ def render_pictures(ctx=None) -> None:
 
 def render_looks() -> None:
     """README: the paper's look beside the physical one under back light, on both heads (no masks baked)."""
+    import numpy as np
+
+    from dermis.images import write_png
+    from dermis.render.renderer import Renderer
+    from dermis.scene.scene import load_scene
+
     tiles = []
     sources = [None] + ([LPS_SCENE] if LPS_SCENE.exists() else [])
     for source in sources:
@@ -159,6 +181,8 @@ def render_looks() -> None:
 def render_viewer_pictures() -> None:
     """README: the viewer on the scan, and its compare mode (paper against physical under back light; the
     default head's path-traced reference beside its real-time image), each with the panel, 1280x720."""
+    from dermis.images import write_png
+    from dermis.scene.scene import load_scene
     from dermis.viewer.app import Viewer, open_window
     from dermis.viewer.compare_view import reference_side
 
@@ -184,8 +208,13 @@ def render_baked_real_head() -> None:
     """README: `dermis bake scene` on the scan, lit from behind (cached after the first run)."""
     import tempfile
 
+    import numpy as np
+
     from dermis.bake.scene_bake import bake_scene
+    from dermis.images import write_png
+    from dermis.render.renderer import Renderer
     from dermis.scene.maps import load_map
+    from dermis.scene.scene import load_scene
 
     lps = ROOT.parent / "shared" / "assets" / "lee-perry-smith"
     maps = {"color": load_map("color", lps / "Map-COL.jpg"),
@@ -242,9 +271,371 @@ def techniques_markdown() -> str:
     return "\n".join(out)
 
 
+# --- the accuracy page's tables (scripts/make_references.py --report prints them too) ----------------------
+def edge_table(data: dict) -> str:
+    """The edge scene: each mode's edge-response error per channel, FLIP and cost."""
+    noise = data["edge"].get("reference_noise")
+    out = ["**edge**: energy-weighted error of the edge response against the path tracer's, within 10 mm of the "
+           "shadow's edge, R / G / B" + ("" if noise is None else
+                                          f" (the reference's own noise: {' / '.join(f'{v * 100:.1f}' for v in noise)} %)"),
+           "", "| mode | edge error R / G / B | FLIP | rel. RMSE* | ms/frame |", "| --- | --- | --- | --- | --- |"]
+    for r in data["modes"]:
+        out.append(f"| {r['mode']} | {' / '.join(f'{v * 100:.1f} %' for v in r['edge_error'])} | {r['flip']:.2f} | "
+                   f"{r['rel_rmse']:.2f} | {r['ms_per_frame']:.0f} |")
+    return "\n".join(out)
+
+
+def markdown_table(all_results: dict) -> str:
+    """One table per light: a row per mode, a column per shape, each cell FLIP / rel. RMSE* / brightness;
+    then the cost of each mode."""
+    from dermis.reference import scenes
+    from dermis.reference.compare import MODE_NAMES
+
+    def f(v, d=2):
+        return "-" if v is None else f"{v:.{d}f}"
+
+    out = []
+    for lighting in scenes.LIGHTINGS:
+        shapes = [s for s in scenes.SHAPES if f"{s}-{lighting}" in all_results]
+        if not shapes:
+            continue
+        out.append(f"**{lighting} light**: FLIP / rel. RMSE* / brightness (sum test / sum reference); "
+                   "**bold**: closest by FLIP\n")
+        out.append("| mode | " + " | ".join(shapes) + " |")
+        out.append("| --- |" + " --- |" * len(shapes))
+        for mode in MODE_NAMES:
+            cells = []
+            for shape in shapes:
+                data = all_results[f"{shape}-{lighting}"]
+                row = next(r for r in data["modes"] if r["mode"] == mode)
+                cell = f"{f(row['flip'])} / {f(row['rel_rmse'])} / {f(row['ratio'])}"
+                cells.append(f"**{cell}**" if data["best"] == mode else cell)
+            out.append(f"| {mode} | " + " | ".join(cells) + " |")
+        noise = [all_results[f"{s}-{lighting}"]["reference"] for s in shapes]
+        out.append("| *reference noise* | " + " | ".join(
+            f"*FLIP {f(n['noise_flip'])}, L1 {f(n['noise_rel_l1'])}*" for n in noise) + " |")
+        out.append("")
+    any_result = next(iter(all_results.values()))
+    w, h = any_result["timing_size"]
+    out.append(f"**cost**: milliseconds per frame at {w}x{h} on {any_result['renderer']} "
+               f"(median of 5 frames; median and range over the {len(all_results)} scenes)\n")
+    out.append("| mode | median | range |")
+    out.append("| --- | --- | --- |")
+    for mode in MODE_NAMES:
+        values = sorted(next(r for r in d["modes"] if r["mode"] == mode)["ms_per_frame"] for d in all_results.values())
+        median = values[len(values) // 2] if len(values) % 2 else 0.5 * (values[len(values) // 2 - 1] + values[len(values) // 2])
+        out.append(f"| {mode} | {median:.0f} | {values[0]:.0f}-{values[-1]:.0f} |")
+    return "\n".join(out)
+
+
+
+# --- the numbers: every figure the docs quote about accuracy and cost, from the stored measurements ---------
+TEMPLATES = DOCS / "templates"
+MEASUREMENTS = DOCS / "measurements"
+ACCURACY_RESULTS = IMAGES / "accuracy" / "results.json"  # scripts/make_references.py --report
+REFERENCES = ROOT / "src" / "dermis" / "reference" / "stored"
+
+# What is generated from a template in docs/templates/: a whole file, or one README section (from its
+# heading line to the next "## " heading; the rest of the README is left as it is).
+GENERATED = (
+    ("docs/accuracy.md", None, "accuracy.md"),
+    ("docs/performance.md", None, "performance.md"),
+    ("README.md", "## Accuracy against a path tracer", "README-accuracy.md"),
+    ("README.md", "## Speed", "README-speed.md"),
+)
+
+# Numbers quoted elsewhere, in prose this script does not own (other README sections, a comment in the code):
+# each phrase, filled in, must occur in its file as it is (on one line); --numbers rewrites the numbers in
+# the phrase where the words around them still match.
+QUOTES = (
+    ("src/dermis/params.py",
+     "costs the physical pass {{ ratios([(r.physical_penumbra_ms, r.paper_ms) for r in M.bench.penumbra.runs]) }}x the "
+     "paper's where the look without it costs {{ ratios([(r.physical_ms, r.paper_ms) for r in M.bench.penumbra.runs]) }}x"),
+)
+
+_SPEC = re.compile(r"^(?P<expr>.*?)\s*:\s*(?P<spec>[<>=^]?[+ -]?#?0?\d*[,_]?(?:\.\d+)?[eEfFgGdn%]?)\s*$", re.S)
+_BUILTINS = {f.__name__: f for f in (abs, all, any, enumerate, float, int, iter, len, list, max, min, next, range, round,
+                                     sorted, str, sum, tuple, zip)}
+
+
+class Record(dict):
+    """A measurement record: its fields read as attributes too (``M.bench.penumbra.runs``)."""
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(f"no field '{name}' (fields: {', '.join(self)})") from None
+
+
+def _records(value):
+    if isinstance(value, dict):
+        return Record({k: _records(v) for k, v in value.items()})
+    if isinstance(value, list):
+        return [_records(v) for v in value]
+    return value
+
+
+def load_measurements() -> Record:
+    """docs/measurements/*.json by file name (without .json)."""
+    return Record({p.stem: _records(json.loads(p.read_text())) for p in sorted(MEASUREMENTS.glob("*.json"))})
+
+
+def load_accuracy() -> Record:
+    return _records(json.loads(ACCURACY_RESULTS.read_text()))
+
+
+# --- what templates can call -------------------------------------------------------------------------------
+def num(value, spec: str = ".2f") -> str:
+    """One number as the docs print it; ``spec`` a format spec, or "x" for a ratio (``1.31x``)."""
+    return f"{value:.2f}x" if spec == "x" else format(value, spec)
+
+
+def span(values, spec: str = ".2f", unit: str = "") -> str:
+    """The range of ``values`` as printed: ``0.49-0.66`` (one number where both ends print alike)."""
+    values = [v for v in values if v is not None and math.isfinite(v)]
+    lo, hi = num(min(values), spec), num(max(values), spec)
+    return f"{lo}{unit}" if lo == hi else f"{lo}-{hi}{unit}"
+
+
+def pct(value, spec: str = ".0f") -> str:
+    """A fraction as per cent: ``pct(0.291)`` is ``29``."""
+    return format(value * 100.0, spec)
+
+
+def ratios(pairs, spec: str = ".2f") -> str:
+    """The range of a / b over (a, b) pairs: ``1.16-1.17``."""
+    return span([a / b for a, b in pairs], spec)
+
+
+def _names(value) -> list[str]:
+    return [value] if isinstance(value, str) else list(value)
+
+
+def _accuracy_helpers(A: Record) -> dict:
+    def row(scene: str, mode: str) -> Record:
+        """A mode's measured row of one scene (flip, rel_l1, rel_rmse, ratio, ms_per_frame, edge_error)."""
+        return next(r for r in A[scene]["modes"] if r["mode"] == mode)
+
+    def vals(metric: str, scenes, modes) -> list[float]:
+        """``metric`` of every (scene, mode) of the given scenes and modes."""
+        return [row(s, m)[metric] for s in _names(scenes) for m in _names(modes)]
+
+    def best(metric: str, scene: str, modes) -> float:
+        """The smallest ``metric`` among ``modes`` on ``scene``."""
+        return min(vals(metric, scene, modes))
+
+    def cost(mode: str) -> float:
+        """The median milliseconds per frame of ``mode`` over the measured scenes (the cost table's median)."""
+        return statistics.median(row(s, mode)["ms_per_frame"] for s in A)
+
+    def edge(mode: str) -> str:
+        """The edge scene's error of ``mode`` per channel, ``19.1 / 9.2 / 5.2``."""
+        return " / ".join(f"{v * 100:.1f}" for v in row("edge", mode)["edge_error"])
+
+    def edge_profile_error() -> list[float]:
+        """The profile's own edge response against the path tracer's, per channel (the edge scene's metric)."""
+        import numpy as np
+
+        from dermis.reference.edge_scene import edge_error
+
+        data = A["edge"]["edge"]
+        return [float(v) for v in edge_error(np.asarray(data["profile"]), np.asarray(data["reference"]))]
+
+    def edge_half_way_mm() -> list[float]:
+        """Per channel, how far right of the profile's the path tracer's edge response reaches half its plateau, mm."""
+        import numpy as np
+
+        data = A["edge"]["edge"]
+        x = np.asarray(data["x_mm"])
+
+        def half_way(response):
+            i = int(np.argmax(response >= 0.5))
+            return x[i - 1] + (0.5 - response[i - 1]) * (x[i] - x[i - 1]) / (response[i] - response[i - 1])
+
+        reference, profile = np.asarray(data["reference"]), np.asarray(data["profile"])
+        return [float(half_way(reference[:, c]) - half_way(profile[:, c])) for c in range(3)]
+
+    return {"row": row, "vals": vals, "best": best, "cost": cost, "edge": edge, "edge_profile_error": edge_profile_error,
+            "edge_half_way_mm": edge_half_way_mm}
+
+
+def reference_table(A: Record) -> str:
+    """The stored references: size, samples, path-tracing time and the noise left, per scene."""
+    out = ["| scene | size | spp | seconds | noise (rel. L1) | FLIP between the halves |", "| --- | --- | --- | --- | --- | --- |"]
+    for name, data in A.items():
+        ref = data["reference"]
+        w, h = data["size"]
+        out.append(f"| {name} | {w}x{h} | {ref['spp']} | {ref['seconds']:.0f} | {ref['noise_rel_l1']:.3f} | "
+                   f"{ref['noise_flip']:.3f} |")
+    return "\n".join(out)
+
+
+def references_kb() -> float:
+    return sum(p.stat().st_size for p in REFERENCES.glob("*.exr")) / 1000.0
+
+
+def optics_numbers() -> Record:
+    """The skin's total diffuse reflectance per channel: the transport equation's (the real-time albedo), the
+    dipole's, and the stored Monte-Carlo walks' (src/dermis/optics/data), for the accuracy page."""
+    from dermis.optics.medium import SKIN1, SKIN2
+    from dermis.optics.random_walk import stored_walk
+
+    out = {}
+    for medium in (SKIN1, SKIN2):
+        walk = [float(v) for v in stored_walk(medium.name).reflectance]
+        out[medium.name] = {"transport": [float(v) for v in medium.realtime_albedo],
+                            "dipole": [float(v) for v in medium.dipole_albedo], "walk": walk}
+    worst = max(abs(t / w - 1.0) for m in out.values() for t, w in zip(m["transport"], m["walk"]))
+    # light crossing 1 mm of skin1 unscattered, red: with the reduced coefficients (sigma_s = sigma_s', as the
+    # reference traces it) and with real skin's forward scattering (g = 0.8, sigma_s = sigma_s' / (1 - g))
+    s, a = float(SKIN1.sigma_s_prime_per_mm[0]), float(SKIN1.sigma_a_per_mm[0])
+    return _records({**out, "transport_worst": worst, "unscattered_1mm_red": math.exp(-(s + a)),
+                     "unscattered_1mm_red_g08": math.exp(-(s / (1.0 - 0.8) + a))})
+
+
+def namespace() -> dict:
+    """Everything a template's ``{{ expression }}`` sees."""
+    from dermis.reference import compare, scenes
+    from dermis.viewer.adaptive import DEFAULT_TARGET_FPS
+
+    A = load_accuracy()
+    ns = {"A": A, "M": load_measurements(), "O": optics_numbers(), "num": num, "span": span, "pct": pct,
+          "ratios": ratios, "median": statistics.median, "references_kb": references_kb,
+          "DEFAULT_TARGET_FPS": DEFAULT_TARGET_FPS,
+          "SHAPES": scenes.SHAPES, "LIGHTINGS": scenes.LIGHTINGS, "MODES": compare.MODE_NAMES,
+          # the paper's modes, and the skin's own optics term by term, the diffusion passes and the look whole
+          "PAPER_MODES": compare.MODE_NAMES[:compare.MODE_NAMES.index("texture-space") + 1],
+          "PHYSICAL_MODES": compare.MODE_NAMES[compare.MODE_NAMES.index("lambert+fresnel-specular"):],
+          "accuracy_tables": lambda: markdown_table(A), "edge_table": lambda: edge_table(A["edge"]),
+          "reference_table": lambda: reference_table(A)}
+    ns.update(_accuracy_helpers(A))
+    return ns
+
+
+TOKEN = re.compile(r"\{%(?P<definitions>.*?)%\}\n?|\{\{(?P<expression>.*?)\}\}", re.S)
+
+
+def fill(text: str, ns: dict, where: str = "template") -> str:
+    """``text`` with each ``{{ expression }}`` (or ``{{ expression :spec }}``) replaced by its value.
+
+    A ``{% name = expression %}`` block (Python statements) defines names for what follows it and leaves
+    nothing in the output. Floats need a format spec; strings and integers print as they are."""
+    scope = {**ns, "__builtins__": _BUILTINS}
+
+    def replace(match):
+        line = text.count("\n", 0, match.start()) + 1
+        if match["definitions"] is not None:
+            try:
+                exec(textwrap.dedent(match["definitions"]).strip(), scope)  # noqa: S102 (the project's own templates)
+            except Exception as exc:
+                raise SystemExit(f"{where}:{line}: {{% ... %}}: {type(exc).__name__}: {exc}") from None
+            return ""
+        expr, spec = match["expression"].strip(), None
+        formatted = _SPEC.match(expr)
+        if formatted and formatted["spec"]:
+            expr, spec = formatted["expr"], formatted["spec"]
+        try:
+            result = eval(expr, scope)  # noqa: S307 (the project's own templates)
+        except Exception as exc:
+            raise SystemExit(f"{where}:{line}: {{{{ {expr} }}}}: {type(exc).__name__}: {exc}") from None
+        if spec is not None:
+            return format(result, spec)
+        if isinstance(result, float):
+            raise SystemExit(f"{where}:{line}: {{{{ {expr} }}}} is a float: give it a format ({{{{ {expr} :.2f }}}})")
+        return str(result)
+
+    return TOKEN.sub(replace, text)
+
+
+def _section(text: str, heading: str) -> tuple[int, int]:
+    """Where a README section lies: from its heading line to the next heading of its level (or the end)."""
+    start = text.index(f"\n{heading}\n") + 1
+    level = heading.split(" ")[0] + " "
+    following = re.search(rf"^{re.escape(level)}", text[start + len(heading):], re.M)
+    return start, (start + len(heading) + following.start()) if following else len(text)
+
+
+def generated_docs(ns: dict | None = None) -> dict[Path, str]:
+    """Each generated file as the templates and the measurements make it (README: with its sections replaced)."""
+    ns = namespace() if ns is None else ns
+    out: dict[Path, str] = {}
+    for target, heading, template in GENERATED:
+        path = ROOT / target
+        filled = fill((TEMPLATES / template).read_text(), ns, f"docs/templates/{template}")
+        if heading is None:
+            out[path] = filled
+            continue
+        current = out.get(path, path.read_text())
+        if not filled.startswith(heading + "\n"):
+            raise SystemExit(f"docs/templates/{template} must begin with its heading, {heading!r}")
+        start, end = _section(current, heading)
+        out[path] = current[:start] + filled + current[end:]
+    return out
+
+
+def _quote_pattern(phrase: str) -> re.Pattern:
+    """The phrase with each placeholder as any number (so the numbers can be found and replaced)."""
+    parts = re.split(r"\{\{.*?\}\}", phrase, flags=re.S)
+    return re.compile(r"[-+0-9.,x%]+?".join(re.escape(p) for p in parts) + r"(?![0-9])")
+
+
+def quoted(ns: dict | None = None) -> list[tuple[Path, str, re.Pattern]]:
+    """(file, the phrase as the measurements fill it, the pattern that finds the phrase with any numbers)."""
+    ns = namespace() if ns is None else ns
+    return [(ROOT / path, fill(phrase, ns, f"QUOTES ({path})"), _quote_pattern(phrase)) for path, phrase in QUOTES]
+
+
+def stale(ns: dict | None = None) -> list[str]:
+    """What disagrees with the measurements: the generated docs as committed, and the quoted phrases."""
+    ns = namespace() if ns is None else ns
+    problems = [str(p.relative_to(ROOT)) for p, text in generated_docs(ns).items() if p.read_text() != text]
+    for path, phrase, _ in quoted(ns):
+        if phrase not in path.read_text():
+            problems.append(f"{path.relative_to(ROOT)}: does not say \"{phrase}\"")
+    return problems
+
+
+def write_numbers() -> list[Path]:
+    """Write the generated docs and the quoted numbers; returns the files that changed."""
+    ns = namespace()
+    changed = []
+    for path, text in generated_docs(ns).items():
+        if path.read_text() != text:
+            path.write_text(text)
+            changed.append(path)
+    for path, phrase, pattern in quoted(ns):
+        text = path.read_text()
+        if phrase in text:
+            continue
+        found = pattern.findall(text)
+        if len(found) != 1:
+            raise SystemExit(f"{path.relative_to(ROOT)}: the words around \"{phrase}\" are not there once "
+                             f"({len(found)} times): edit QUOTES in scripts/make_docs.py or the file")
+        path.write_text(text.replace(found[0], phrase))
+        changed.append(path)
+    return changed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--numbers", action="store_true", help="only the docs made from the measurements (no rendering)")
+    parser.add_argument("--check", action="store_true", help="change nothing; exit 1 where a doc is stale")
+    args = parser.parse_args()
+    if args.check:
+        problems = stale()
+        for problem in problems:
+            print(f"stale: {problem}", file=sys.stderr)
+        raise SystemExit(1 if problems else 0)
+    if not args.numbers:
+        missing = {t.name for t in TECHNIQUES} - set(TECHNIQUE_DOCS)
+        assert not missing, f"document these techniques: {missing}"
+        render_pictures()
+        (DOCS / "techniques.md").write_text(techniques_markdown())
+        print(f"wrote {DOCS / 'techniques.md'} and pictures in {IMAGES}")
+    for path in write_numbers():
+        print(f"wrote {path.relative_to(ROOT)}")
+
+
 if __name__ == "__main__":
-    missing = {t.name for t in TECHNIQUES} - set(TECHNIQUE_DOCS)
-    assert not missing, f"document these techniques: {missing}"
-    render_pictures()
-    (DOCS / "techniques.md").write_text(techniques_markdown())
-    print(f"wrote {DOCS / 'techniques.md'} and pictures in {IMAGES}")
+    main()

@@ -4,7 +4,8 @@ mode against them for docs/accuracy.md.
     python scripts/make_references.py                  # every missing reference (about 20 min on 2 cores)
     python scripts/make_references.py --force          # all of them again
     python scripts/make_references.py --only head-back --only sphere-side
-    python scripts/make_references.py --report         # the table, plots and error maps of docs/accuracy.md
+    python scripts/make_references.py --report         # results.json, plots and error maps of docs/accuracy.md
+    python scripts/make_docs.py --numbers              # then docs/accuracy.md and the README from results.json
 
 Needs the extra: pip install -e ".[reference]". The real head's references are made where
 ../shared/assets/lee-perry-smith is present. Each reference records how it was made (spp, seed,
@@ -47,6 +48,7 @@ def make(names, force: bool) -> None:
 
 
 def report(names, frames: int, timing_size) -> None:
+    from make_docs import edge_table, markdown_table  # the docs' tables (this script's folder is on the path)
 
     from dermis.images import write_png
     from dermis.reference import compare as cmp
@@ -83,62 +85,7 @@ def report(names, frames: int, timing_size) -> None:
     if scenes.EDGE in all_results:
         print()
         print(edge_table(all_results[scenes.EDGE]))
-
-
-def edge_table(data: dict) -> str:
-    """The edge scene: each mode's edge-response error per channel, FLIP and cost."""
-    noise = data["edge"].get("reference_noise")
-    out = ["**edge**: energy-weighted error of the edge response against the path tracer's, within 10 mm of the "
-           "shadow's edge, R / G / B" + ("" if noise is None else
-                                          f" (the reference's own noise: {' / '.join(f'{v * 100:.1f}' for v in noise)} %)"),
-           "", "| mode | edge error R / G / B | FLIP | rel. RMSE* | ms/frame |", "| --- | --- | --- | --- | --- |"]
-    for r in data["modes"]:
-        out.append(f"| {r['mode']} | {' / '.join(f'{v * 100:.1f} %' for v in r['edge_error'])} | {r['flip']:.2f} | "
-                   f"{r['rel_rmse']:.2f} | {r['ms_per_frame']:.0f} |")
-    return "\n".join(out)
-
-
-def markdown_table(all_results: dict) -> str:
-    """One table per light: a row per mode, a column per shape, each cell FLIP / rel. RMSE* / brightness;
-    then the cost of each mode."""
-    from dermis.reference import scenes
-    from dermis.reference.compare import MODE_NAMES
-
-    def f(v, d=2):
-        return "-" if v is None else f"{v:.{d}f}"
-
-    out = []
-    for lighting in scenes.LIGHTINGS:
-        shapes = [s for s in scenes.SHAPES if f"{s}-{lighting}" in all_results]
-        if not shapes:
-            continue
-        out.append(f"**{lighting} light**: FLIP / rel. RMSE* / brightness (sum test / sum reference); "
-                   "**bold**: closest by FLIP\n")
-        out.append("| mode | " + " | ".join(shapes) + " |")
-        out.append("| --- |" + " --- |" * len(shapes))
-        for mode in MODE_NAMES:
-            cells = []
-            for shape in shapes:
-                data = all_results[f"{shape}-{lighting}"]
-                row = next(r for r in data["modes"] if r["mode"] == mode)
-                cell = f"{f(row['flip'])} / {f(row['rel_rmse'])} / {f(row['ratio'])}"
-                cells.append(f"**{cell}**" if data["best"] == mode else cell)
-            out.append(f"| {mode} | " + " | ".join(cells) + " |")
-        noise = [all_results[f"{s}-{lighting}"]["reference"] for s in shapes]
-        out.append("| *reference noise* | " + " | ".join(
-            f"*FLIP {f(n['noise_flip'])}, L1 {f(n['noise_rel_l1'])}*" for n in noise) + " |")
-        out.append("")
-    any_result = next(iter(all_results.values()))
-    w, h = any_result["timing_size"]
-    out.append(f"**cost**: milliseconds per frame at {w}x{h} on {any_result['renderer']} "
-               "(median of 5 frames; median and range over the 12 scenes)\n")
-    out.append("| mode | median | range |")
-    out.append("| --- | --- | --- |")
-    for mode in MODE_NAMES:
-        values = sorted(next(r for r in d["modes"] if r["mode"] == mode)["ms_per_frame"] for d in all_results.values())
-        median = values[len(values) // 2] if len(values) % 2 else 0.5 * (values[len(values) // 2 - 1] + values[len(values) // 2])
-        out.append(f"| {mode} | {median:.0f} | {values[0]:.0f}-{values[-1]:.0f} |")
-    return "\n".join(out)
+    print("\nthen: python scripts/make_docs.py --numbers (docs/accuracy.md and the README from results.json)")
 
 
 def main() -> None:

@@ -297,9 +297,11 @@ class Shading:
 # The paper's additive terms (the ramp, Campin's SSS, rim light, Eq. 1's colour and Eq. 3-4) add light a
 # path tracer does not see (docs/accuracy.md); the physical look swaps them for the skin's own optics.
 PAPER_TERMS = ("ramp", "backscatter", "sss", "translucency", "rim", "specular", "env-specular", "oren-nayar")
-# shadow-penumbra is not among them: its 8-tap disc costs the physical pass 1.29x the paper's where the
-# look without it costs 1.18x, and at the references' 96 px a millimetre of bleed is not measurable (it
-# moved rel. RMSE* by under 0.003): docs/accuracy.md
+# shadow-penumbra is not among them: on the real head at 1280x720 its 8-tap disc
+# costs the physical pass 1.31x the paper's where the look without it costs 1.16-1.17x
+# (docs/measurements/bench.json, "penumbra"; tests/test_docs.py checks these numbers against it), and at
+# the references' sizes a millimetre of bleed is not measurable (it moves rel. RMSE* by under 0.004):
+# docs/accuracy.md
 PHYSICAL_TERMS = ("specular-physical", "fresnel-diffuse", "pre-integrated", "transmittance", "skin-albedo")
 SHADINGS: tuple[Shading, ...] = (
     Shading("paper", "the paper's look (the default): every technique of §2-§5 at its default",
