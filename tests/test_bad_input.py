@@ -547,7 +547,7 @@ def test_grey_and_alpha_colour_map_is_grey(tmp_path, ctx):
     """A colour map saved as grey + alpha (PNG mode LA) is grey skin, not red and green channels."""
     from PIL import Image
 
-    from dermis.reference.skin_media import pigment_scale
+    from dermis.optics.skin_albedo import pigment_scale
     from dermis.scene.maps import load_map
 
     Image.new("LA", (16, 16), (128, 255)).save(tmp_path / "la.png")

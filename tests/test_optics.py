@@ -197,15 +197,11 @@ def test_skin_table_in_a_scene_file(tmp_path):
     assert result.exit_code == 2 and "skin.sigma_s_prime" in " ".join(result.output.split()), result.output
 
 
-def test_skin_media_keeps_its_names():
-    from dermis.reference import skin_media
+def test_the_compare_harness_albedo_is_the_transport_rd():
+    from dermis.optics.skin_albedo import realtime_albedo_map
 
-    for name in ("SkinMedium", "MEDIA", "SKIN1", "SKIN2", "skin_medium", "dipole_rd", "dipole_rd_from_coefficients",
-                 "boundary_coefficient", "fresnel_diffuse_reflectance", "albedo_modulation", "realtime_albedo_map"):
-        assert hasattr(skin_media, name), name
-    assert skin_media.SKIN1 is SKIN1
-    # the compare harness's albedo is the transport Rd, not the dipole's
-    albedo = skin_media.realtime_albedo_map(None, SKIN1).data[0, 0]
+    # a scene without a colour map: Rd alone, the transport equation's, not the dipole's
+    albedo = realtime_albedo_map(None, SKIN1).data[0, 0]
     np.testing.assert_allclose(albedo, SKIN1.realtime_albedo, rtol=1e-6)
     assert not np.allclose(albedo, SKIN1.dipole_albedo, rtol=0.05)
 

@@ -271,11 +271,11 @@ def _linear_frame(scene, ctx):
 
 def test_skin_albedo_renders_the_compare_harness_albedo(ctx):
     """The physical look on the scene's own colour map renders what the compare harness renders with its
-    albedo map Rd x m (skin_media.realtime_albedo_map) and skin-albedo off: the renderer hands the shader
+    albedo map Rd x m (optics.skin_albedo.realtime_albedo_map) and skin-albedo off: the renderer hands the shader
     the medium's Rd and the colour map's pigment scale, and the shader's min(colour x scale, 1) is the
     harness's m. And on the harness's map, which already is Rd x m, skin-albedo changes nothing (compare's
     physical mode renders it so)."""
-    from dermis.reference.skin_media import realtime_albedo_map
+    from dermis.optics.skin_albedo import realtime_albedo_map
 
     scene = load_scene(preset="three-point", shading="physical")
     assert scene.params.enabled("skin-albedo")

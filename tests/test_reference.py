@@ -18,8 +18,8 @@ from dermis.cli import app
 from dermis.errors import DermisError
 from dermis.reference import compare as cmp
 from dermis.reference import scenes, shapes
-from dermis.reference.skin_media import (SKIN1, SKIN2, boundary_coefficient, dipole_rd, dipole_rd_from_coefficients,
-                                         fresnel_diffuse_reflectance)
+from dermis.optics.medium import SKIN1, SKIN2
+from dermis.optics.reflectance import boundary_coefficient, dipole_rd, dipole_rd_from_coefficients, fresnel_diffuse_reflectance
 
 runner = CliRunner()
 
@@ -68,7 +68,7 @@ def test_diffuse_fresnel_fit_matches_the_integral():
 
 def test_skin_albedo_values():
     """Rd of Jensen's skin: red reflects most, blue least; skin2 (fairer) brighter than skin1."""
-    rd1, rd2 = SKIN1.diffuse_albedo, SKIN2.diffuse_albedo
+    rd1, rd2 = SKIN1.dipole_albedo, SKIN2.dipole_albedo
     np.testing.assert_allclose(rd1, [0.410, 0.219, 0.129], atol=0.002)  # by hand from Eq. 5 of Jensen & Buhler 2002
     assert rd1[0] > rd1[1] > rd1[2] and np.all(rd2 > rd1)
     s, a = SKIN1.per_scene_unit(19.861)  # a scene unit of 5.035 cm

@@ -32,7 +32,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import math
 import random
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -114,9 +113,9 @@ def _check_value(axis: str, value, where: str):
     if axis in _CHOICES:
         return text(value, where, _CHOICES[axis])
     if axis == "size":
-        from ..cli_common import parse_size
+        from ..render.renderer import parse_size
 
-        return "x".join(str(v) for v in parse_size(text(value, where)))
+        return "x".join(str(v) for v in parse_size(text(value, where), where))
     if axis in ("environment", "look"):  # files, resolved against the job's folder in parse_job
         return text(value, where)
     if axis == "light.azimuth":
@@ -174,9 +173,9 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
         if not p.is_file():
             raise DermisError(f"{where} scenes: {s}: file not found (paths are relative to the job file)")
         resolved.append(str(p))
-    from ..cli_common import parse_size
+    from ..render.renderer import parse_size
 
-    size = parse_size(text(data.get("size", "512x512"), f"{where} size"))
+    size = parse_size(text(data.get("size", "512x512"), f"{where} size"), f"{where} size")
     fmt = text(data.get("format", "png"), f"{where} format", FORMATS)
     from ..params import LAYER_NAMES
 
@@ -231,10 +230,3 @@ def read_job(path) -> Job:
 
     path = Path(path)
     return parse_job(read_toml(path), path)
-
-
-def light_vector(azimuth_deg: float, elevation_deg: float) -> tuple[float, float, float]:
-    """Toward the key light in camera space (x right, y up, z toward the viewer): azimuth 0 from the
-    camera, 90 from the right, 180 from behind; elevation above the horizontal."""
-    a, e = math.radians(azimuth_deg), math.radians(elevation_deg)
-    return (math.cos(e) * math.sin(a), math.sin(e), math.cos(e) * math.cos(a))

@@ -13,7 +13,8 @@ import numpy as np
 
 from ..errors import DermisError
 from ..settings import RenderSettings, layered_params, preset_lights
-from .job import Item, Job, light_vector
+from ..scene.orbit import light_vector, orbit_camera
+from .job import Item, Job
 
 # zlib level of the batch's PNGs: 1 writes a 512x512 frame several times faster than Pillow's 6, for
 # files about a fifth larger (a batch writes many; `dermis render` keeps 6)
@@ -106,8 +107,8 @@ class ItemRenderer:
         renderer.scene.camera = (replace(base_camera, view=settings["view"]) if "view" in settings
                                  else base_camera)
         if "camera.azimuth" in settings or "camera.elevation" in settings:
-            renderer.scene.camera = orbit(renderer, settings.get("camera.azimuth", 0.0),
-                                          settings.get("camera.elevation", 0.0))
+            renderer.scene.camera = orbit_camera(renderer.camera(), renderer.scene.camera,
+                                                 settings.get("camera.azimuth", 0.0), settings.get("camera.elevation", 0.0))
         if "environment" in settings or "environment.rotation" in settings:
             source = settings.get("environment") or (str(scene.environment) if scene.environment else None)
             if source is None:
@@ -167,25 +168,6 @@ class ItemRenderer:
         for *_, renderer in self._scenes.values():
             renderer.release()
         self._scenes.clear()
-
-
-def orbit(renderer, azimuth_deg: float, elevation_deg: float):
-    """The camera the view frames, turned around its target: ``azimuth`` degrees about the world's up
-    (y) axis, then raised ``elevation`` degrees; at the same distance, looking at the same point."""
-    import math
-
-    from ..scene.camera import CameraSpec
-
-    framed = renderer.camera()
-    offset = np.asarray(framed.position, np.float64) - framed.target
-    distance = float(np.linalg.norm(offset))
-    heading = math.atan2(offset[0], offset[2]) + math.radians(azimuth_deg)
-    pitch = math.asin(max(-1.0, min(1.0, offset[1] / distance))) + math.radians(elevation_deg)
-    pitch = max(-math.radians(89.0), min(math.radians(89.0), pitch))  # never straight down the up axis
-    direction = np.array([math.cos(pitch) * math.sin(heading), math.sin(pitch), math.cos(pitch) * math.cos(heading)])
-    position = framed.target + direction * distance
-    return CameraSpec(view=renderer.scene.camera.view, fov_y=framed.fov_y,
-                      position=tuple(float(v) for v in position), target=tuple(float(v) for v in framed.target))
 
 
 def write_data_exr(path, channels: dict, wanted) -> None:

@@ -15,6 +15,6 @@
 Everything is in millimetres (``_mm``, ``_per_mm``, ``_per_mm2`` in the names).
 """
 
-from .medium import MEDIA, SKIN1, SKIN2, SkinMedium, medium_from_table, skin_medium
+from .medium import DEFAULT_SKIN, MEDIA, SKIN1, SKIN2, SkinMedium, medium_from_table, skin_medium
 
-__all__ = ["MEDIA", "SKIN1", "SKIN2", "SkinMedium", "medium_from_table", "skin_medium"]
+__all__ = ["DEFAULT_SKIN", "MEDIA", "SKIN1", "SKIN2", "SkinMedium", "medium_from_table", "skin_medium"]

@@ -70,12 +70,6 @@ class SkinMedium:
         return dipole_rd(self.reduced_albedo, self.eta)
 
     @property
-    def diffuse_albedo(self) -> np.ndarray:
-        """Rd per channel under the classical dipole [Jensen et al. 2001] (kept as it was: :attr:`realtime_albedo`
-        is the one the real-time side gets: the dipole overstates skin1's green and blue by 18 % and 30 %)."""
-        return self.dipole_albedo
-
-    @property
     def realtime_albedo(self) -> np.ndarray:
         """Rd per channel solved from the transport equation [Chandrasekhar 1960]: the real-time renderer's
         Lambert albedo for this skin (before the colour map); within the Monte-Carlo walk's error."""
@@ -97,6 +91,7 @@ class SkinMedium:
 SKIN1 = SkinMedium("skin1", (0.74, 0.88, 1.01), (0.032, 0.17, 0.48))
 SKIN2 = SkinMedium("skin2", (1.09, 1.59, 1.79), (0.013, 0.070, 0.145))
 MEDIA = {m.name: m for m in (SKIN1, SKIN2)}
+DEFAULT_SKIN = SKIN1  # the skin of a scene, a reference or a comparison that names none
 
 
 def skin_medium(name: str) -> SkinMedium:

@@ -36,7 +36,7 @@ optics/data; eta = 1.4), Rd per channel R, G, B and each model's relative error 
            Burley albedo   +31 %        +55 %        +74 %
            transport       +0.03 %      +0.07 %      +0.11 %
 
-``transport`` is the model the real-time side's albedo comes from (reference.skin_media).
+``transport`` is the model the real-time side's albedo comes from (SkinMedium.realtime_albedo).
 """
 
 from __future__ import annotations

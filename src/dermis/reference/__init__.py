@@ -1,6 +1,5 @@
 """Path-traced references and how close the real-time techniques come to them.
 
-* :mod:`.skin_media`: Jensen et al. 2001's skin coefficients and the dipole albedo Rd they imply.
 * :mod:`.mitsuba_scene`: a dermis scene as a Mitsuba 3 scene (rough dielectric around a scattering
   medium), path traced into a reference (Mitsuba is the optional extra ``dermis[reference]``).
 * :mod:`.scenes`: the canonical scenes (sphere, slab, default head, real head; front, side, back light).
@@ -9,6 +8,3 @@
 Nothing here imports Mitsuba or GL until a function needs it.
 """
 
-from .skin_media import MEDIA, SKIN1, SKIN2, SkinMedium, dipole_rd
-
-__all__ = ["MEDIA", "SKIN1", "SKIN2", "SkinMedium", "dipole_rd"]

@@ -6,7 +6,7 @@ renderer's), exposure 0, a black background, and the same light besides the lamp
 reference's ``environment``: ``none`` gives the renderer a black environment cube and no flat
 ambient, ``studio`` the renderer's own environment). The diffuse albedo is the skin's total
 diffuse reflectance Rd(alpha') from the model that matches a Monte-Carlo walk of the medium (the
-transport equation solved, skin_media.realtime_albedo; the classical dipole overstated green and
+transport equation solved, SkinMedium.realtime_albedo; the classical dipole overstated green and
 blue) times the colour map's modulation m(uv), the same m the path tracer filters its boundary
 with; the scene's saturated colour map (Eq. 1) is dropped so ``backscatter`` derives it from that
 albedo.
@@ -30,7 +30,8 @@ import numpy as np
 
 from ..errors import DermisError
 from ..params import SHADINGS, TECHNIQUES, Params
-from .skin_media import MEDIA, SKIN1, realtime_albedo_map
+from ..optics.medium import DEFAULT_SKIN, MEDIA
+from ..optics.skin_albedo import realtime_albedo_map
 
 REFERENCE_KEY = "dermis_reference"  # the EXR header attribute holding the reference's description
 REFERENCE_DIR = Path(__file__).resolve().parent / "stored"  # package data: dermis compare works from a wheel
@@ -235,7 +236,7 @@ def black_environment():
     return cubes_from_radiance(np.zeros((6, 8, 8, 3), np.float32), irradiance_size=8, source="black")
 
 
-def realtime_scene(scene, medium=SKIN1, environment: str = "none", given=None):
+def realtime_scene(scene, medium=DEFAULT_SKIN, environment: str = "none", given=None):
     """The scene as the real-time renderer gets it for the comparison (a copy; ``scene`` is untouched).
 
     The comparison's conditions (exposure 0, a black background, no flat ambient where the reference
@@ -264,7 +265,7 @@ def realtime_scene(scene, medium=SKIN1, environment: str = "none", given=None):
 def realtime_side(scene, meta: dict, given=None):
     """(scene, environment, medium) of the real-time side against a reference made with ``meta``: the
     scene as :func:`realtime_scene` gives it, and a black environment where the reference has none."""
-    medium = MEDIA.get(meta.get("medium", SKIN1.name), SKIN1)
+    medium = MEDIA.get(meta.get("medium", DEFAULT_SKIN.name), DEFAULT_SKIN)
     environment = meta.get("environment", "none")
     return (realtime_scene(scene, medium, environment, given),
             black_environment() if environment == "none" else None, medium)

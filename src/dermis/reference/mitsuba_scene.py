@@ -4,7 +4,7 @@ subsurface scattering, path traced into a reference image.
 What the path tracer sees:
 
 * **Skin**: a rough dielectric boundary (Beckmann, ``roughness`` = 0.3, eta = 1.4 outside-in)
-  around a homogeneous medium of the skin's scattering coefficients (skin_media), isotropic
+  around a homogeneous medium of the skin's scattering coefficients (dermis.optics.medium), isotropic
   phase, sigma_s = sigma_s' (similarity), in the scene's units (``scene.units_per_meter``).
   The mesh is closed for the volume (:func:`close_mesh`): open boundaries (a head's cut neck or
   bust) are capped, and shells that overlap (the default head's ears sink into the head) lose the
@@ -12,7 +12,7 @@ What the path tracer sees:
 * **Colour map**: a pigment filter in the boundary. The boundary's transmission is multiplied
   by sqrt(m(uv)) (Mitsuba's ``specular_transmittance``), so light that enters and leaves through
   skin of modulation m is filtered by m, as the real-time side multiplies Rd by m
-  (skin_media.albedo_modulation gives m: the colour map in linear light, normalised per channel
+  (optics.skin_albedo.albedo_modulation gives m: the colour map in linear light, normalised per channel
   by its 99th percentile, clipped to 1; 1 where a scene has no colour map).
 * **Camera**: exactly the real-time one, ``frame_box`` of the mesh's bounds (what
   ``Renderer(scene, size).camera()`` returns): position, target, up, vertical fov.
@@ -40,7 +40,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DermisError
-from .skin_media import SKIN1, SkinMedium, albedo_modulation
+from ..optics.medium import DEFAULT_SKIN, SkinMedium
+from ..optics.skin_albedo import albedo_modulation
 
 DEFAULT_VARIANT = "scalar_rgb"
 DEFAULT_ROUGHNESS = 0.3  # Beckmann slope roughness of the skin's surface [Weyrich et al. 2006: 0.3-0.45]
@@ -282,7 +283,7 @@ def _skin_bsdf(mi, eta: float, roughness: float, transmittance):
     return mi.load_dict(spec)
 
 
-def build_mitsuba_scene(scene, size, *, medium: SkinMedium = SKIN1, environment: str = "none",
+def build_mitsuba_scene(scene, size, *, medium: SkinMedium = DEFAULT_SKIN, environment: str = "none",
                         roughness: float = DEFAULT_ROUGHNESS, anisotropy: float = 0.0, spp: int = 256,
                         max_depth: int = -1):
     """The Mitsuba scene of a dermis scene, and a dict describing what went into it.
@@ -378,7 +379,7 @@ class ReferenceRender:
     first_half: np.ndarray | None = None  # (H, W, 3): the first meta["spp_first"] samples alone
 
 
-def render_reference(scene, size=(64, 64), spp: int = 1024, *, medium: SkinMedium = SKIN1, environment: str = "none",
+def render_reference(scene, size=(64, 64), spp: int = 1024, *, medium: SkinMedium = DEFAULT_SKIN, environment: str = "none",
                      roughness: float = DEFAULT_ROUGHNESS, anisotropy: float = 0.0, seed: int = 0,
                      name: str | None = None) -> ReferenceRender:
     """Path-trace ``scene``: two independent halves of ``spp`` each, averaged; their difference

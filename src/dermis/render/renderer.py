@@ -54,15 +54,11 @@ SAMPLE_COUNTS = (0, 1, 2, 4, 8, 16)  # MSAA sample counts GL drivers take
 
 def _skin_rd(medium) -> tuple[float, float, float]:
     """The scene's skin's total diffuse reflectance per channel (the physical look's albedo)."""
-    if medium is None:
-        from ..optics.medium import SKIN1 as medium
     return tuple(float(v) for v in medium.realtime_albedo)
 
 
 def _skin_shape_mm(medium) -> tuple[float, float, float]:
     """Christensen-Burley's shape length d per channel of the scene's skin, mm (the transmittance's falloff)."""
-    if medium is None:
-        from ..optics.medium import SKIN1 as medium
     from ..optics.transmittance import skin_shape_length_mm
 
     return tuple(float(v) for v in skin_shape_length_mm(medium))
@@ -73,6 +69,15 @@ def check_size(size) -> tuple[int, int]:
     if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
         raise DermisError(f"image size {w}x{h} is out of range; each side must be 1 to {MAX_SIZE} pixels")
     return w, h
+
+
+def parse_size(text: str, what: str = "--size") -> tuple[int, int]:
+    """'WIDTHxHEIGHT' as a checked image size; ``what`` names where the text came from."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise DermisError(f"{what} '{text}': write it as WIDTHxHEIGHT, for example 1280x720") from None
+    return check_size((w, h))
 
 
 @dataclass
@@ -479,16 +484,14 @@ class Renderer:
         """1 / the colour map's 99th percentile per channel (skin-albedo), computed once: a percentile of a
         4K map is not free, and the paper's look never needs it."""
         if self._pigment_scale is None:
-            from ..reference.skin_media import pigment_scale
+            from ..optics.skin_albedo import pigment_scale
 
             self._pigment_scale = tuple(float(v) for v in pigment_scale(self.scene.maps.get("color")))
         return self._pigment_scale
 
     def _skin_tables(self):
         """The scene's skin's tables (optics.pre_integrated, optics.shadow_penumbra), made once per medium."""
-        medium = getattr(self.scene, "skin", None)
-        if medium is None:
-            from ..optics.medium import SKIN1 as medium
+        medium = self.scene.skin
         if self._skin_table_textures is None or self._skin_tables_medium != medium:
             from ..optics import pre_integrated, shadow_penumbra
 
@@ -507,9 +510,7 @@ class Renderer:
         """The separable SSS kernel of the scene's skin at ``sss_samples`` taps (optics.separable_kernel)."""
         from ..optics.separable_kernel import medium_kernel
 
-        medium = getattr(self.scene, "skin", None)
-        if medium is None:
-            from ..optics.medium import SKIN1 as medium
+        medium = self.scene.skin
         samples = int(round(params["sss_samples"])) // 2 * 2 + 1
         key = (medium, samples)
         if self._sss_kernel_key != key:
@@ -591,7 +592,7 @@ class Renderer:
         if values != self._uploaded_values:
             self._params_ubo.write(uniforms.pack(params))
             self._uploaded_values = values
-        skin = getattr(self.scene, "skin", None)
+        skin = self.scene.skin
         skin_albedo = params.enabled("skin-albedo")
         key = (self.scene.camera, self.scene.lights, self.size, params.enabled("shadows"), layer,
                self.scene.units_per_meter, id(self.environment), skin, skin_albedo)
@@ -652,9 +653,8 @@ class Renderer:
             ts.dilate_pass(self, dilate)
         if params.enabled("sum-of-gaussians"):
             from ..optics.gaussians import diffusion_stages, medium_gaussians
-            from ..optics.medium import SKIN1
 
-            stages = diffusion_stages(medium_gaussians(getattr(self.scene, "skin", None) or SKIN1))
+            stages = diffusion_stages(medium_gaussians(self.scene.skin))
             with self._pass("ts-gaussians"):
                 ts.gaussian_pass(self, self._program("cells.vert", "ts_blur.frag", frozenset({"GAUSSIAN_CHAIN"})),
                                  self._program("cells.vert", "ts_sum.frag"),

@@ -35,7 +35,7 @@ from pathlib import Path
 
 from ..errors import DermisError
 from ..look import read_look
-from ..optics.medium import SKIN1, SkinMedium
+from ..optics.medium import DEFAULT_SKIN, SkinMedium
 from ..params import ParamError, Params
 from ..settings import RenderSettings, SceneSettings, layered_params, preset_lights
 from ..user_paths import kind_of
@@ -61,7 +61,7 @@ class Scene:
     source: str = "default head"
     notices: list[str] = field(default_factory=list)
     environment: Path | None = None  # .hdr/.exr or baked folder (bake.environment.load_environment); None: procedural
-    skin: SkinMedium = SKIN1  # the scattering coefficients (a scene file's [skin]; dermis.optics.medium)
+    skin: SkinMedium = DEFAULT_SKIN  # the scattering coefficients (a scene file's [skin]; dermis.optics.medium)
     # opaque black shadow casters that are not skin and are not drawn (the edge scene's blade), as
     # (N, 3) float32 positions and (M, 3) triangle indices each; the path tracer sees them too
     occluders: tuple = ()  # of (positions, indices) pairs
@@ -189,6 +189,6 @@ def load_scene(
         source=label,
         notices=notices,
         environment=settings.get("environment"),
-        skin=settings.get("skin", SKIN1),
+        skin=settings.get("skin", DEFAULT_SKIN),
         settings=own,
     )

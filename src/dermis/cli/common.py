@@ -12,8 +12,8 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-from .errors import DermisError
-from .settings import flag_switches
+from ..errors import DermisError
+from ..settings import flag_switches
 
 err = Console(stderr=True, highlight=False)
 out = Console(highlight=False)
@@ -43,7 +43,7 @@ def guarded(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        from .native_output import quiet_native_output
+        from ..native_output import quiet_native_output
 
         try:
             with quiet_native_output():
@@ -82,17 +82,13 @@ class OneLineUsageErrors(typer.core.TyperGroup):
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise DermisError(f"--size '{text}': write it as WIDTHxHEIGHT, for example 1280x720") from None
-    from .render.renderer import check_size
+    from ..render.renderer import parse_size as parse
 
-    return check_size((w, h))
+    return parse(text)
 
 
 def check_samples(samples: int) -> int:
-    from .render.renderer import SAMPLE_COUNTS
+    from ..render.renderer import SAMPLE_COUNTS
 
     if samples not in SAMPLE_COUNTS:
         raise DermisError(f"--samples {samples}: give one of {', '.join(map(str, SAMPLE_COUNTS))} (0 = no MSAA)")
@@ -122,7 +118,7 @@ SamplesOpt = Annotated[int, typer.Option("--samples", help="MSAA samples (0 = of
 def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, view=None, sets=None, enable=None,
                      disable=None, preset=None, environment=None, confine=None, shading=None, look=None):
     """The scene the scene flags describe, each flag checked before the (slow) load; notices printed."""
-    from .scene.scene import MapRequest, load_scene
+    from ..scene.scene import MapRequest, load_scene
 
     requests = [MapRequest.parse(m) for m in maps or []]
     scene = load_scene(source, maps=requests, uv_origin=uv_origin, units_per_meter=units_per_meter, view=view,
@@ -135,6 +131,6 @@ def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, vi
 
 def set_values(sets) -> dict:
     """--set NAME=VALUE flags as a table of values, each checked (the last of a name wins)."""
-    from .params import parse_assignment
+    from ..params import parse_assignment
 
     return dict(parse_assignment(s) for s in sets or [])

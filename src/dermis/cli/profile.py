@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import err, guarded, out
-from .errors import DermisError
+from .common import err, guarded, out
+from ..errors import DermisError
 
 
 @guarded
@@ -20,14 +20,14 @@ def profile(
                                                                      "Monte-Carlo one to this PNG")] = None,
 ):
     """Rd of each reflectance model and of the Monte-Carlo walk, each kernel's profile error, the 50/90/99 % radii."""
-    from .optics.kernels import KERNELS, plot, report
-    from .optics.medium import MEDIA
-    from .optics.random_walk import PROFILE_RANGE_MM
+    from ..optics.kernels import KERNELS, plot, report
+    from ..optics.medium import MEDIA
+    from ..optics.random_walk import PROFILE_RANGE_MM
 
     if medium not in MEDIA:
         raise DermisError(f"--medium '{medium[:60]}': choose {' or '.join(MEDIA)}")
     if plot_path is not None:
-        from .output import check_output_path
+        from ..output import check_output_path
 
         if plot_path.suffix.lower() != ".png":
             raise DermisError(f"--plot {plot_path}: the plot is a .png file")

@@ -15,8 +15,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import err, fail, notice, out, parse_size
-from .errors import DermisError
+from .common import err, fail, notice, out, parse_size
+from ..errors import DermisError
 
 SceneName = Annotated[str, typer.Argument(metavar="SCENE", 
     help="a canonical scene (sphere|slab|head|lee-perry-smith - front|side|back, e.g. head-back; or edge) or a mesh/scene file")]
@@ -26,14 +26,14 @@ def _load(name: str, preset: str | None = None, view: str | None = None):
     """(scene, canonical scene or None) for SCENE, with --preset/--view applied."""
     from dataclasses import replace
 
-    from .reference import scenes
-    from .scene.camera import check_view
+    from ..reference import scenes
+    from ..scene.camera import check_view
 
     if scenes.is_canonical(name):
         canonical = scenes.build(name)
         scene = canonical.scene
         if preset is not None:  # layered as for any scene: under the scene's own values
-            from .settings import RenderSettings, layered_params, preset_lights
+            from ..settings import RenderSettings, layered_params, preset_lights
 
             scene = replace(scene, params=layered_params(scene.settings, RenderSettings(preset=preset)),
                             lights=preset_lights(preset, scene.lights))
@@ -43,7 +43,7 @@ def _load(name: str, preset: str | None = None, view: str | None = None):
     path = Path(name)
     if not path.exists():
         raise DermisError(f"{name}: neither a canonical scene ({', '.join(scenes.all_names())}) nor a file")
-    from .scene.scene import load_scene
+    from ..scene.scene import load_scene
 
     return load_scene(path, preset=preset, view=view), None
 
@@ -63,9 +63,9 @@ def reference(
 ):
     """Path-trace SCENE with real subsurface scattering (Mitsuba 3) into a reference EXR."""
     try:
-        from .reference.compare import Reference, write_reference
-        from .reference.mitsuba_scene import check_environment, render_reference, require_mitsuba
-        from .reference.skin_media import skin_medium
+        from ..reference.compare import Reference, write_reference
+        from ..reference.mitsuba_scene import check_environment, render_reference, require_mitsuba
+        from ..optics.medium import skin_medium
 
         if out_path.suffix.lower() != ".exr":
             raise DermisError(f"{out_path}: a reference is linear light: give an .exr file name")
@@ -111,8 +111,8 @@ def compare(
     """Render each real-time mode of SCENE and measure it against a path-traced reference: FLIP,
     relative L1 in linear light, and milliseconds per frame."""
     try:
-        from .reference import compare as cmp
-        from .reference import scenes
+        from ..reference import compare as cmp
+        from ..reference import scenes
 
         if reference_path is None:
             if not scenes.is_canonical(scene_name):

@@ -8,11 +8,11 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt,
+from .common import (ConfineOpt, DisableOpt, EnableOpt, EnvironmentOpt, MapOpt, PresetOpt, SceneArg, SetOpt,
                          ShadingOpt, LookOpt, UnitsOpt, UvOpt, ViewOpt, guarded, parse_size, scene_from_flags,
                          set_values)
-from .errors import DermisError
-from .settings import flag_switches
+from ..errors import DermisError
+from ..settings import flag_switches
 
 VIEWER_MODULES = ("moderngl_window", "imgui_bundle")  # and glfw for a real window
 INSTALL = 'pip install "dermis[viewer]"'
@@ -29,7 +29,7 @@ def _missing_dependency(headless: bool) -> str | None:
 
 
 def _is_canonical(name: str) -> bool:
-    from .reference.scenes import is_canonical
+    from ..reference.scenes import is_canonical
 
     return is_canonical(name)
 
@@ -37,9 +37,9 @@ def _is_canonical(name: str) -> bool:
 def _canonical_scene(name: str, sets, enable, disable, shading, look):
     """A canonical scene as `dermis compare` renders it, and its stored reference for compare mode; the
     flags that change parameters and switches are given for this render (dermis.settings)."""
-    from .look import read_look
-    from .settings import RenderSettings
-    from .viewer.compare_view import reference_side
+    from ..look import read_look
+    from ..settings import RenderSettings
+    from ..viewer.compare_view import reference_side
 
     given = RenderSettings(shading=shading, look=read_look(look) if look is not None else None,
                            params=set_values(sets), techniques=flag_switches(enable, disable))
@@ -49,8 +49,8 @@ def _canonical_scene(name: str, sets, enable, disable, shading, look):
 
 def _compare_choice(text: str | None, layout: str, source):
     """(kind, options, look file) of --compare, checked before the scene loads; None without it."""
-    from .params import check_layer, shading, technique
-    from .viewer.compare_view import LAYOUTS
+    from ..params import check_layer, shading, technique
+    from ..viewer.compare_view import LAYOUTS
 
     layout = layout.replace("-", " ")
     if layout not in LAYOUTS:
@@ -67,7 +67,7 @@ def _compare_choice(text: str | None, layout: str, source):
     elif kind == "layer" and choice:
         options["layer"] = check_layer(choice)
     elif kind == "look file" and choice:
-        from .look import read_look
+        from ..look import read_look
 
         read_look(choice)  # checked now, before the window and the scene
         return kind, options, Path(choice)
@@ -112,9 +112,9 @@ def view(
     """Open the interactive viewer: orbit the head, a control for every parameter, compare mode, shader hot
     reload. SOURCE may also be a canonical scene (e.g. head-back): compare mode then shows its path-traced
     reference."""
-    from .user_paths import output_file
-    from .params import check_layer
-    from .render.renderer import check_pipeline, check_ts_size
+    from ..user_paths import output_file
+    from ..params import check_layer
+    from ..render.renderer import check_pipeline, check_ts_size
 
     dims = parse_size(size)
     check_layer(layer)
@@ -135,7 +135,7 @@ def view(
     missing = _missing_dependency(headless)
     if missing:
         raise DermisError(f"the viewer needs the optional package {missing}: {INSTALL}")
-    from .viewer.app import Viewer, check_display, open_window
+    from ..viewer.app import Viewer, check_display, open_window
 
     if not headless:
         check_display()  # before a long scene load

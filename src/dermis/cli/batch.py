@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import err, fail, out
-from .errors import DermisError
+from .common import err, fail, out
+from ..errors import DermisError
 
 
 def batch(
@@ -22,8 +22,8 @@ def batch(
 ):
     """Render every item of a sweep (scenes x parameters, lights, looks, views, environments) with a
     manifest of what each was: resumable, failures recorded and skipped, the same job gives the same images."""
-    from . import batch as batch_api
-    from .batch.run import check_workers
+    from .. import batch as batch_api
+    from ..batch.run import check_workers
 
     try:
         job = batch_api.read_job(job_path)

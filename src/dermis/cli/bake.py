@@ -15,9 +15,9 @@ from typing import Annotated, Optional
 import numpy as np
 import typer
 
-from .cli_common import err, guarded, notice
-from .user_paths import input_file, output_dir, output_file
-from .errors import DermisError
+from .common import err, guarded, notice
+from ..user_paths import input_file, output_dir, output_file
+from ..errors import DermisError
 
 bake_app = typer.Typer(no_args_is_help=True, help="Make the maps the skin shader needs (AO, masks, blurred normals, ...).")
 
@@ -48,7 +48,7 @@ def _out_dir(path: Path) -> Path:
 
 def _units(units_per_meter: float | None, mesh, source) -> float:
     """The given units, checked, or the head's estimated ones, announced."""
-    from .scene.units import check_units, estimate_units_per_meter, units_notice
+    from ..scene.units import check_units, estimate_units_per_meter, units_notice
 
     if units_per_meter is not None:
         return check_units(units_per_meter, "--units-per-meter")
@@ -58,17 +58,17 @@ def _units(units_per_meter: float | None, mesh, source) -> float:
 
 
 def _grey_png(path: Path, values: np.ndarray) -> None:
-    from .images import write_png
+    from ..images import write_png
 
     write_png(path, np.clip(np.rint(np.asarray(values) * 255.0), 0, 255).astype(np.uint8)[..., None])
 
 
 def _read_rgb(path: Path) -> np.ndarray:
-    from .images import read_image
+    from ..images import read_image
 
     data = read_image(path)
     if data.dtype != np.uint8:
-        from .images import to_unit_float
+        from ..images import to_unit_float
 
         data = np.clip(np.rint(to_unit_float(data) * 255), 0, 255).astype(np.uint8)
     return data[..., :3] if data.shape[2] >= 3 else np.repeat(data[..., :1], 3, axis=2)
@@ -90,7 +90,7 @@ def _progress(label: str):
 
 
 def _load_mesh(path: Path, uv_origin):
-    from .scene.loaders import load_mesh
+    from ..scene.loaders import load_mesh
 
     mesh, _ = load_mesh(path, uv_origin)
     return mesh
@@ -105,8 +105,8 @@ def normal_from_height_cmd(
     green_up: Annotated[bool, typer.Option("--green-up/--green-down", help="OpenGL (+Y up) or DirectX convention")] = True,
 ):
     """Tangent-space normal map from a grey height map."""
-    from .bake.normals import normal_from_height
-    from .images import read_image, to_unit_float, write_png
+    from ..bake.normals import normal_from_height
+    from ..images import read_image, to_unit_float, write_png
 
     _out_file(out)
     _check_range("--strength", strength, 0.0, 10000.0)
@@ -123,8 +123,8 @@ def combine_normals_cmd(
     out: OutOpt,
 ):
     """One normal map from the detail normals and the bump normals (reoriented normal mapping)."""
-    from .bake.normals import combine_normals
-    from .images import write_png
+    from ..bake.normals import combine_normals
+    from ..images import write_png
 
     _out_file(out)
     start = time.perf_counter()
@@ -140,8 +140,8 @@ def blur_normals_cmd(
     radius: Annotated[float, typer.Option("--radius", help="gaussian sigma in texels")] = 8.0,
 ):
     """The less detailed second normal map of Eq. 1, renormalised."""
-    from .bake.normals import blur_normals
-    from .images import write_png
+    from ..bake.normals import blur_normals
+    from ..images import write_png
 
     _out_file(out)
     _check_range("--radius", radius, 0.0, 1024.0)
@@ -158,8 +158,8 @@ def saturate_color_cmd(
     amount: Annotated[float, typer.Option("--amount", help="0 unchanged; 0.6 the shader's own stand-in")] = 0.6,
 ):
     """The second, more saturated and reddish colour map of Eq. 1."""
-    from .bake.color import saturate_color
-    from .images import write_png
+    from ..bake.color import saturate_color
+    from ..images import write_png
 
     _out_file(out)
     _check_range("--amount", amount, 0.0, 4.0)
@@ -172,7 +172,7 @@ def saturate_color_cmd(
 @guarded
 def perspiration_cmd(out: OutOpt, size: SizeOpt = 512, seed: SeedOpt = 0):
     """The perspiration noise map with beads (§4)."""
-    from .bake.perspiration import perspiration_map
+    from ..bake.perspiration import perspiration_map
 
     _out_file(out)
     start = time.perf_counter()
@@ -183,8 +183,8 @@ def perspiration_cmd(out: OutOpt, size: SizeOpt = 512, seed: SeedOpt = 0):
 def ao_map(mesh_path: Path, uv_origin, size: int, rays: int, seed: int) -> np.ndarray:
     """AO of a mesh file, cached by content."""
     mesh = _load_mesh(mesh_path, uv_origin)
-    from .bake.ao import bake_ao
-    from .bake.cache import cached
+    from ..bake.ao import bake_ao
+    from ..bake.cache import cached
 
     params = {"size": size, "rays": rays, "seed": seed, "uv": uv_origin}
     with _progress(f"ambient occlusion {size}x{size}, {rays} rays") as progress:
@@ -196,15 +196,15 @@ def ao_map(mesh_path: Path, uv_origin, size: int, rays: int, seed: int) -> np.nd
 def mask_maps(mesh_path: Path, uv_origin, units_per_meter: float | None, size: int, rays: int, seed: int) -> dict:
     mesh = _load_mesh(mesh_path, uv_origin)
     units_per_meter = _units(units_per_meter, mesh, mesh_path)
-    from .bake.cache import cached
-    from .bake.masks import bake_masks
+    from ..bake.cache import cached
+    from ..bake.masks import bake_masks
 
     params = {"size": size, "rays": rays, "seed": seed, "uv": uv_origin, "units": units_per_meter}
     with _progress(f"ear and nose masks {size}x{size}") as progress:
         stacked, _ = cached("masks", params, [mesh.positions, mesh.uvs, mesh.indices], lambda: np.stack(
             [m for _, m in sorted(bake_masks(mesh, units_per_meter, size=size, rays=rays, seed=seed,
                                              progress=progress).items())]))
-    from .bake.masks import EMPTY_MASK, empty_mask_notice
+    from ..bake.masks import EMPTY_MASK, empty_mask_notice
 
     masks = dict(zip(("ear-mask", "nose-mask"), stacked))
     empty = [kind for kind, mask in masks.items() if not mask.max() >= EMPTY_MASK]
@@ -232,8 +232,8 @@ def ao_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: Out
 def curvature_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
                   uv_origin: UvOpt = None, units_per_meter: UnitsOpt = None):
     """Surface curvature per texel for the pre-integrated diffuse: 1/mm divided by 1/mm (the table's range)."""
-    from .bake.cache import cached
-    from .bake.curvature import bake_curvature
+    from ..bake.cache import cached
+    from ..bake.curvature import bake_curvature
 
     _out_file(out)
     start = time.perf_counter()
@@ -250,9 +250,9 @@ def curvature_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], o
 def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
                   rays: RaysOpt = 16, seed: SeedOpt = 0, uv_origin: UvOpt = None, units_per_meter: UnitsOpt = None):
     """Thickness from inward rays: .exr in millimetres, or .png with 255 = 50 mm."""
-    from .bake.cache import cached
-    from .bake.thickness import bake_thickness
-    from .images import write_exr
+    from ..bake.cache import cached
+    from ..bake.thickness import bake_thickness
+    from ..images import write_exr
 
     _out_file(out, (".png", ".exr"))
     start = time.perf_counter()
@@ -289,7 +289,7 @@ def environment_cmd(
     out_dir: OutDirOpt = Path("environment"),
 ):
     """The diffuse irradiance cube and the blurred, mip-mapped reflection cube."""
-    from .bake.environment import default_environment, environment_from_image, save_environment
+    from ..bake.environment import default_environment, environment_from_image, save_environment
 
     start = time.perf_counter()
     cubes = environment_from_image(hdr) if hdr is not None else default_environment()
@@ -311,10 +311,10 @@ def scene_cmd(
     environment: Annotated[Optional[Path], typer.Option("--environment", help="an HDR to bake the cubes from")] = None,
 ):
     """Run every bake a mesh needs and write DIR/scene.toml beside the maps."""
-    from .bake.scene_bake import bake_scene
-    from .scene.loaders import check_uv_origin
-    from .scene.maps import load_map
-    from .scene.scene import MapRequest
+    from ..bake.scene_bake import bake_scene
+    from ..scene.loaders import check_uv_origin
+    from ..scene.maps import load_map
+    from ..scene.scene import MapRequest
 
     if uv_origin is not None:
         check_uv_origin(uv_origin)

@@ -8,8 +8,8 @@ from typing import Annotated, Optional
 
 import typer
 
-from .cli_common import ShadingOpt, LookOpt, check_samples, guarded, out, parse_size, scene_from_flags
-from .errors import DermisError
+from .common import ShadingOpt, LookOpt, check_samples, guarded, out, parse_size, scene_from_flags
+from ..errors import DermisError
 
 
 @guarded
@@ -37,8 +37,8 @@ def bench(
     look: LookOpt = None,
 ):
     """Warm up, then time frames, passes and Python per frame; median, min and max."""
-    from .bench import bench as run_bench
-    from .render.renderer import Renderer, check_pipeline, check_ts_size
+    from ..bench import bench as run_bench
+    from ..render.renderer import Renderer, check_pipeline, check_ts_size
 
     check_pipeline(pipeline)
     if ts_size is not None:

@@ -1,0 +1,64 @@
+"""The skin's albedo from a colour map: the pigment modulation m(uv) the physical look and the path-traced
+reference share.
+
+The scattering coefficients (:mod:`.medium`) give the skin's average total diffuse reflectance Rd; the
+colour map brings its spatial variation. m is the map in linear light divided per channel by its 99th
+percentile and clipped to 1. The physical look's ``skin-albedo`` computes Rd x m in the shader
+(skin_albedo.glsl, with :func:`pigment_scale`), the compare harness as a map
+(:func:`realtime_albedo_map`), and the path tracer filters light by sqrt(m) at each crossing of the
+boundary (reference.mitsuba_scene).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .medium import SkinMedium
+
+MODULATION_PERCENTILE = 99.0
+
+
+def _linear_rgb(color_map) -> np.ndarray:
+    from ..images import srgb_to_linear, to_unit_float
+
+    values = to_unit_float(np.asarray(color_map.data))
+    if color_map.color_space == "srgb":
+        values = srgb_to_linear(values)
+    values = np.asarray(values, np.float64)
+    if values.shape[2] < 3:  # grey, or grey and alpha: the grey channel for all three
+        values = np.repeat(values[..., :1], 3, axis=2)
+    return values[..., :3]
+
+
+def pigment_scale(color_map) -> np.ndarray:
+    """1 / the colour map's 99th percentile per channel in linear light (3,): m = min(colour x this, 1).
+    The physical look applies it in the shader (skin_albedo.glsl), the compare harness here."""
+    if color_map is None:
+        return np.ones(3)
+    scale = np.percentile(_linear_rgb(color_map).reshape(-1, 3), MODULATION_PERCENTILE, axis=0)
+    return 1.0 / np.where(scale > 1e-6, scale, 1.0)
+
+
+def albedo_modulation(color_map) -> np.ndarray:
+    """m(uv), (H, W, 3) float32 in [0, 1]: how the colour map modulates the skin's albedo.
+
+    The colour map in linear light, divided per channel by its 99th percentile and clipped to 1:
+    the map brings the spatial variation (lips, brows, freckles, stubble) and the scattering
+    coefficients the skin's average colour. The real-time albedo is Rd * m; the path tracer
+    filters light by sqrt(m) each time it crosses the skin's boundary (in and out: m). ``None``
+    (a scene without a colour map) gives a uniform 1.
+    """
+    if color_map is None:
+        return np.ones((1, 1, 3), np.float32)
+    return np.clip(_linear_rgb(color_map) * pigment_scale(color_map), 0.0, 1.0).astype(np.float32)
+
+
+def realtime_albedo_map(color_map, medium: SkinMedium):
+    """The compare harness's colour map for ``medium``: Rd * m(uv), linear float32, Rd the transport equation's
+    (:attr:`SkinMedium.realtime_albedo`)."""
+    from ..scene.maps import MapImage
+
+    albedo = albedo_modulation(color_map) * medium.realtime_albedo.astype(np.float32)
+    source = getattr(color_map, "source", "uniform")
+    return MapImage("color", np.ascontiguousarray(albedo, np.float32), "linear",
+                    f"transport albedo of {medium.name} x the colour map ({source})")
