@@ -4,6 +4,7 @@ item retried, the data channels a learning pipeline reads."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 import json
 from pathlib import Path
 
@@ -137,7 +138,9 @@ def test_data_channels_are_what_a_pipeline_reads(tmp_path):
 def test_ray_gives_the_local_pools_manifest_and_images_for_the_example_jobs(tmp_path):
     """Both example jobs (the relighting one on the real head: 144 items with their data channels, where
     ../shared has it) on the local pool and on a local Ray: the same rows and the same bytes. Ray is a
-    test dependency: this runs in CI, it does not skip."""
+    test dependency: this runs in CI, it does not skip. Each job at 96x96 instead of its own size, and each
+    axis at its first four values (the relighting job: 24 items of its 144): what is compared is the
+    executors, not the pixels."""
     import ray
 
     from dermis.reference.scenes import lps_available
@@ -148,6 +151,8 @@ def test_ray_gives_the_local_pools_manifest_and_images_for_the_example_jobs(tmp_
     try:
         for name in names:
             job = read_job(ROOT / "examples" / name)
+            job = replace(job, size=(96, 96), axes={axis: values[:4] if isinstance(values, list) else values
+                                                       for axis, values in job.axes.items()})
             local = run(job, tmp_path / name / "local", workers=2)
             on_ray = run(job, tmp_path / name / "ray", workers=2, use_ray=True)
             assert not local.failed and not on_ray.failed and len(local.rows) == len(job.items())

@@ -12,8 +12,9 @@ import pytest
 from fuzzing import CLASSES, run
 
 SEED = 20240607
-# cases per class: about 60 s for all of them on a 2-core llvmpipe machine
-CASES = {"scene": 200, "gltf": 400, "obj": 400, "image": 200, "environment": 400, "bytes": 500, "cli": 200}
+# cases per class: about 60 s for all of them on a 2-core llvmpipe machine (twice these took 121 s);
+# scripts/fuzz.py runs as many as wanted
+CASES = {"scene": 100, "gltf": 200, "obj": 200, "image": 100, "environment": 200, "bytes": 250, "cli": 100}
 
 
 @pytest.mark.parametrize("cls", CLASSES)
