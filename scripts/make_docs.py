@@ -96,9 +96,10 @@ TECHNIQUE_DOCS = {
                           "L_d(p) = sum_k w_k L_d(q_k) / sum_k w_k, w_k = bilinear_k exp(-((d_k - d_p) / tau)^2) "
                           "max(N_k . N_p, 0)^8, tau = 0.004 d_p + 2 (|dd/dx| + |dd/dy|); the most alike sample where "
                           "sum w < 1e-4 [Kopf et al. 2007]", [], "diffuse"),
-    "skin-albedo": ("physical", "albedo = Rd min(colourMap s, 1): Rd the skin's total diffuse reflectance from its coefficients "
-                    "(the transport equation, dermis.optics), s = 1 / the colour map's 99th percentile per channel "
-                    "(the pigment modulation the path tracer filters by)", [], "diffuse"),
+    "skin-albedo": ("physical", "A = colourMap (linear): the skin's multiple-scattering albedo; d = l / s(A), "
+                    "s(A) = 1.85 - A + 7 |A - 0.8|^3 per texel and channel [Christensen & Burley 2015, Eq. 5], l the "
+                    "mean free path; d drives the pre-integrated diffuse and the transmittance",
+                    ["mean_free_path_mm"], "diffuse"),
     "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm; T(s) = e^(-s/d)/4 + 3 e^(-s/(3d))/4 (Burley's "
                       "profile integrated over the exit plane); light = E T(s) saturate(0.3 - N.L) albedo / pi "
                       "[Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),

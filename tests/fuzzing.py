@@ -598,7 +598,7 @@ def _valid_scene(rng: random.Random, workdir: Path) -> dict:
     if rng.random() < 0.5:
         params = {}
         for p in rng.sample(parameters, rng.randint(1, 4)):
-            if p.kind == "color":
+            if p.per_channel:
                 params[p.name] = [round(rng.uniform(p.min, p.max), 3) for _ in range(3)]
             else:
                 params[p.name] = round(rng.uniform(p.min, p.max), 4)
@@ -706,8 +706,8 @@ def _scene_perturb(rng: random.Random, data: dict, workdir: Path) -> str:
         p = rng.choice(parameters)
         edge = rng.choice([p.min, p.max, p.min - 1e-9, p.max + 1e-9, float("nan"), float("inf"), -float("inf"),
                            Raw("1" + "0" * 400), 5e-324, -0.0])
-        value = [edge, 0.5, 0.5] if p.kind == "color" and rng.random() < 0.7 else edge
-        if p.kind == "color" and rng.random() < 0.3:
+        value = [edge, 0.5, 0.5] if p.per_channel and rng.random() < 0.7 else edge
+        if p.per_channel and rng.random() < 0.3:
             value = rng.choice([[0.5], [0.5, 0.5, 0.5, 0.5], "abc", {"r": 1}])
         data["params"] = {p.name: value}
     elif what == "light-edge":

@@ -124,7 +124,7 @@ def test_the_frame_packer_round_trips_through_the_gpu(ctx):
     sh = rng.normal(size=(9, 3))
     data = pack_frame(view_proj, (1.0, 2.0, 3.0), lights, 19.861, 5, shadow_matrices=shadows,
                       shadow_texels=(0.01, 0.02), env_mean=(0.1, 0.2, 0.3, 0.4), env_sh=sh,
-                      skin_shape_mm=(1.1, 0.6, 0.3), skin_rd=(0.4, 0.19, 0.1), pigment_scale=(1.5, 2.0, 2.5))
+                      skin_shape_mm=(1.1, 0.6, 0.3))
     checks = {  # a GLSL expression and what it must read
         "u_view_proj[1][2]": view_proj[2, 1],          # column 1, row 2
         "u_shadow_matrix[1][3][0]": shadows[1][0, 3],
@@ -135,7 +135,7 @@ def test_the_frame_packer_round_trips_through_the_gpu(ctx):
         "u_env_mean.w": 0.4, "u_shadow_texel.y": 0.02, "u_shadow_light.y": 1.0, "u_shadow_light.z": 2.0,
         "u_env_sh[8].y": sh[8, 1], "u_inv_view_proj[0][0]": np.linalg.inv(view_proj)[0, 0],
         "u_shadow_inverse[0][2][1]": np.linalg.inv(shadows[0])[1, 2],
-        "u_skin_shape_mm.z": 0.3, "u_skin_rd.x": 0.4, "u_pigment_scale.y": 2.0,
+        "u_skin_shape_mm.z": 0.3,
     }
     got = _read_back(ctx, FRAME, data, list(checks))
     np.testing.assert_allclose(got, np.array(list(checks.values()), np.float32), rtol=1e-5, atol=1e-6)
@@ -146,7 +146,7 @@ def test_every_parameter_reaches_the_gpu(ctx):
     floats = [p for p in PARAMETERS if p.kind == "float"]
     for i, p in enumerate(floats):
         params[p.name] = p.min + (p.max - p.min) * (i + 1) / (len(floats) + 2)
-    colors = [p for p in PARAMETERS if p.kind == "color"]
+    colors = [p for p in PARAMETERS if p.per_channel]
     for i, p in enumerate(colors):
         params[p.name] = (0.1 + 0.01 * i, 0.2, 0.3 + 0.01 * i)
     names = [f"u_{p.name}" for p in floats] + [f"u_{p.name}.{c}" for p in colors for c in "rgb"]

@@ -9,7 +9,7 @@ from dermis.params import PARAMETERS, TECHNIQUES, ParamError, Params, parse_assi
 
 def test_defaults_are_in_range_and_documented():
     for p in PARAMETERS:
-        values = p.default if p.kind == "color" else (p.default,)
+        values = p.default if p.per_channel else (p.default,)
         assert all(p.min <= v <= p.max for v in values), p.name
         assert p.doc and p.name.isidentifier()
     assert len({t.define for t in TECHNIQUES}) == len(TECHNIQUES)

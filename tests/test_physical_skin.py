@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from dermis.optics.medium import SKIN1, SKIN2
-from dermis.optics.pre_integrated import MAX_CURVATURE_PER_MM, medium_table, ring_integral
+from dermis.optics.pre_integrated import MAX_CURVATURE_IN_D, MAX_CURVATURE_PER_MM, ring_integral, skin_table
 from dermis.optics.transmittance import skin_shape_length_mm, transmittance
 from dermis.render.renderer import Renderer
 from dermis.scene.scene import load_scene
@@ -22,15 +22,25 @@ SIZE = (128, 128)
 
 # --- the tables and profiles against their integrals (NumPy) ---------------------------------------------
 
-def test_pre_integrated_flat_skin_is_lambert_and_curved_skin_wraps_red():
-    table = medium_table(SKIN1)
+def test_pre_integrated_flat_skin_is_lambert_and_curved_skin_wraps():
+    table = skin_table()
     n_dot_l = (np.arange(table.shape[1]) + 0.5) / table.shape[1] * 2 - 1
     np.testing.assert_allclose(table[0], np.maximum(n_dot_l, 0)[:, None] * np.ones(3), atol=1e-6)
     # a radius of 100 m is flat: the ring integral gives Lambert back
     far = ring_integral(n_dot_l, np.full_like(n_dot_l, 200.0), lambda r: np.exp(-r / np.array([10.0, 5.0, 3.0])) / r)
     np.testing.assert_allclose(far, np.maximum(n_dot_l, 0)[:, None] * np.ones(3), atol=5e-3)
-    terminator = table[-1, table.shape[1] // 2]  # N.L just above 0 on the tightest curve
-    assert terminator[0] > terminator[1] > terminator[2] > n_dot_l[table.shape[1] // 2]  # red reaches furthest
+    terminator = table[:, table.shape[1] // 2, 0]  # N.L just above 0, from flat to the tightest curve
+    assert (np.diff(terminator) > 0).all() and terminator[0] == pytest.approx(n_dot_l[table.shape[1] // 2])
+    # in units of d, a curvature of k is the ring integral of Burley's profile of length d at radius d / k
+    from dermis.optics.burley import profile_per_mm2
+
+    d = np.array([2.0, 0.8, 0.3])  # three channels' lengths, mm
+    row = 10
+    k = row / (table.shape[0] - 1) * MAX_CURVATURE_IN_D
+    for c in range(3):
+        at_d = ring_integral(n_dot_l, np.full_like(n_dot_l, d[c] / k),
+                             lambda r: profile_per_mm2(np.maximum(r, 1e-4), 1.0, d))[:, c]
+        np.testing.assert_allclose(table[row, :, 0], at_d, atol=2e-3)
     assert (table >= 0).all() and (table <= 1.0 + 1e-6).all()
 
 
@@ -51,17 +61,17 @@ def test_transmittance_is_the_profile_beyond_the_thickness(medium):
 # --- the GLSL terms against NumPy (float target) -----------------------------------------------------
 
 def test_diffuse_pre_integrated_lookup(ctx):
-    table = medium_table(SKIN1)
+    table = skin_table()
     h, w, _ = table.shape
     texture = table_texture(ctx, table)
     i, j = RNG.integers(0, w, 400), RNG.integers(0, h, 400)
     n_dot_l = (i + 0.5) / w * 2 - 1
-    curvature = j / (h - 1) * MAX_CURVATURE_PER_MM
-    body = "result = vec4(diffuse_pre_integrated(t_pre_integrated, a.x, a.y, MAX_CURVATURE_PER_MM), 0.0);"
-    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {"a": np.stack([n_dot_l, curvature], 1)},
+    curvature_in_d = j / (h - 1) * MAX_CURVATURE_IN_D
+    body = "result = vec4(diffuse_pre_integrated(t_pre_integrated, a.x, a.y), 0.0, 0.0, 0.0);"
+    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {"a": np.stack([n_dot_l, curvature_in_d], 1)},
                     {"t_pre_integrated": texture})
     texture.release()
-    np.testing.assert_allclose(gpu[:, :3], table[j, i], rtol=1e-4, atol=1e-5)  # texel centres: the table itself
+    np.testing.assert_allclose(gpu[:, 0], table[j, i, 0], rtol=1e-4, atol=1e-5)  # texel centres: the table itself
 
 
 def test_surface_curvature_per_mm(ctx):
@@ -170,8 +180,9 @@ def test_physical_look_goldens(head, ctx, golden, preset):
 
 
 def test_pre_integrated_per_channel_normals(ctx):
-    """Red reads the table at the blurred normal's N.L, blue at the detail normal's, green between."""
-    table = medium_table(SKIN1)
+    """Red reads the table at the blurred normal's N.L and its own length d, blue at the detail normal's,
+    green between."""
+    table = skin_table()
     h, w, _ = table.shape
     texture = table_texture(ctx, table)
     n = 300
@@ -182,18 +193,20 @@ def test_pre_integrated_per_channel_normals(ctx):
     L = RNG.normal(size=(n, 3))
     L /= np.linalg.norm(L, axis=1, keepdims=True)
     curvature = RNG.uniform(0.0, MAX_CURVATURE_PER_MM, n)
+    d = RNG.uniform(0.2, 2.5, (n, 3))
     body = ("result = vec4(diffuse_pre_integrated_per_channel(t_pre_integrated, nb.xyz, nd.xyz, ll.xyz, c.x, "
-            "MAX_CURVATURE_PER_MM), 0.0);")
-    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body, {"nb": nb, "nd": nd, "ll": L, "c": curvature[:, None]},
-                    {"t_pre_integrated": texture})
-    single = "result = vec4(diffuse_pre_integrated(t_pre_integrated, a.x, a.y, MAX_CURVATURE_PER_MM), 0.0);"
+            "d.xyz), 0.0);")
+    gpu = eval_glsl(ctx, ["skin_pre_integrated.glsl"], body,
+                    {"nb": nb, "nd": nd, "ll": L, "c": curvature[:, None], "d": d}, {"t_pre_integrated": texture})
+    single = "result = vec4(diffuse_pre_integrated(t_pre_integrated, a.x, a.y), 0.0, 0.0, 0.0);"
     mid = nb + nd
     mid /= np.linalg.norm(mid, axis=1, keepdims=True)
     expected = []
     for c, normal in enumerate((nb, mid, nd)):
         lookup = eval_glsl(ctx, ["skin_pre_integrated.glsl"], single,
-                           {"a": np.stack([(normal * L).sum(1), curvature], 1)}, {"t_pre_integrated": texture})
-        expected.append(lookup[:, c])
+                           {"a": np.stack([(normal * L).sum(1), curvature * d[:, c]], 1)},
+                           {"t_pre_integrated": texture})
+        expected.append(lookup[:, 0])
     texture.release()
     np.testing.assert_allclose(gpu[:, :3], np.stack(expected, 1), rtol=1e-4, atol=1e-5)
 
@@ -255,46 +268,30 @@ def test_curvature_map_through_the_cli_and_the_renderer(tmp_path, ctx):
 
 # --- the physical albedo ---------------------------------------------------------------------------------
 
-def test_skin_albedo(ctx):
-    color = RNG.uniform(0.0, 1.0, (500, 3))
-    rd = RNG.uniform(0.05, 0.6, (500, 3))
-    scale = RNG.uniform(0.5, 3.0, (500, 3))
-    gpu = eval_glsl(ctx, ["skin_albedo.glsl"], "result = vec4(skin_albedo(c.rgb, r.rgb, s.rgb), 0.0);",
-                    {"c": color, "r": rd, "s": scale})
-    np.testing.assert_allclose(gpu[:, :3], rd * np.minimum(color * scale, 1.0), rtol=1e-5, atol=1e-7)
+def test_skin_shape_length(ctx):
+    """d = l / s(A) per channel [Christensen & Burley 2015, Eq. 5] on the GPU as in optics.burley."""
+    from dermis.optics.burley import shape_length_mm
+
+    albedo = RNG.uniform(0.0, 1.0, (500, 3))
+    mfp = RNG.uniform(0.1, 5.0, (500, 3))
+    gpu = eval_glsl(ctx, ["skin_albedo.glsl"], "result = vec4(skin_shape_length_mm(a.rgb, l.rgb), 0.0);",
+                    {"a": albedo, "l": mfp})
+    np.testing.assert_allclose(gpu[:, :3], shape_length_mm(albedo, mfp), rtol=1e-5)
 
 
-def _linear_frame(scene, ctx):
-    with Renderer(scene, size=(64, 64), ctx=ctx) as renderer:
-        return renderer.render(encoding="linear")
+def test_the_mean_free_path_gives_the_measured_skins_profile_at_its_own_albedo(tmp_path):
+    from dermis.optics.burley import shape_length_mm
+    from dermis.optics.transmittance import mean_free_path_mm
+    from dermis.params import PARAMETERS_BY_NAME, SKIN1_MEAN_FREE_PATH_MM
 
-
-def test_skin_albedo_renders_the_compare_harness_albedo(ctx):
-    """The physical look on the scene's own colour map renders what the compare harness renders with its
-    albedo map Rd x m (optics.skin_albedo.realtime_albedo_map) and skin-albedo off: the renderer hands the shader
-    the medium's Rd and the colour map's pigment scale, and the shader's min(colour x scale, 1) is the
-    harness's m. And on the harness's map, which already is Rd x m, skin-albedo changes nothing (compare's
-    physical mode renders it so)."""
-    from dermis.optics.skin_albedo import realtime_albedo_map
-
-    scene = load_scene(preset="three-point", shading="physical")
-    assert scene.params.enabled("skin-albedo")
-    shader = _linear_frame(scene, ctx)
-    harness_maps = {**scene.maps, "color": realtime_albedo_map(scene.maps["color"], SKIN1)}
-    off = scene.params.copy()
-    off.set_technique("skin-albedo", False)
-    harness = _linear_frame(replace(scene, maps=harness_maps, params=off), ctx)
-    harness_on = _linear_frame(replace(scene, maps=harness_maps), ctx)
-    raw_map = _linear_frame(replace(scene, params=off), ctx)  # the colour map itself as the albedo
-
-    covered = shader[..., 3] > 0.999
-    assert covered.mean() > 0.2
-
-    def per_channel(image):
-        return image[..., :3][covered].sum(axis=0)
-
-    for other in (harness, harness_on):
-        # per channel within 1 % (the dipole's Rd in the renderer puts green and blue 12-18 % off)
-        np.testing.assert_allclose(per_channel(other), per_channel(shader), rtol=0.01)
-        assert np.abs(other - shader)[..., :3][covered].max() < 0.01  # texture filtering and half floats
-    assert np.abs(per_channel(raw_map) / per_channel(shader) - 1).max() > 0.3  # the test sees an albedo change
+    assert PARAMETERS_BY_NAME["mean_free_path_mm"].default == SKIN1_MEAN_FREE_PATH_MM
+    np.testing.assert_allclose(SKIN1_MEAN_FREE_PATH_MM, mean_free_path_mm(SKIN1), rtol=5e-4)
+    for medium in (SKIN1, SKIN2):
+        np.testing.assert_allclose(shape_length_mm(medium.realtime_albedo, mean_free_path_mm(medium)),
+                                   skin_shape_length_mm(medium), rtol=1e-9)
+    # a scene of skin2 scatters as skin2, unless its [params] say otherwise
+    scene = tmp_path / "skin2.toml"
+    scene.write_text('[skin]\nmedium = "skin2"\n')
+    np.testing.assert_allclose(load_scene(scene).params["mean_free_path_mm"], mean_free_path_mm(SKIN2), rtol=1e-3)
+    scene.write_text('[skin]\nmedium = "skin2"\n[params]\nmean_free_path_mm = [1.0, 0.5, 0.25]\n')
+    assert load_scene(scene).params["mean_free_path_mm"] == (1.0, 0.5, 0.25)

@@ -112,15 +112,16 @@ def test_panel_lists_exactly_the_parameter_table(fresh):
     from dermis.viewer.panel import controls
 
     drawn = list(fresh.panel.drawn)
-    assert [n for k, n in drawn if k in ("slider", "color")] == [p.name for p in PARAMETERS]
+    assert [n for k, n in drawn if k in ("slider", "color", "rgb")] == [p.name for p in PARAMETERS]
     assert {n for k, n in drawn if k == "color"} == {p.name for p in PARAMETERS if p.kind == "color"}
+    assert {n for k, n in drawn if k == "rgb"} == {p.name for p in PARAMETERS if p.kind == "rgb"}
     assert [n for k, n in drawn if k == "technique"] == [t.name for t in TECHNIQUES]
     assert [n for k, n in drawn if k == "preset"] == list(PRESET_NAMES)
     assert fresh.panel.combo_items["layer"] == LAYER_NAMES
     assert fresh.panel.combo_items["pipeline"] == PIPELINES
     assert fresh.panel.combo_items["ts-size"][0] == "auto"
     generated = controls()
-    assert [c.name for c in generated if c.kind in ("slider", "color")] == [p.name for p in PARAMETERS]
+    assert [c.name for c in generated if c.kind in ("slider", "color", "rgb")] == [p.name for p in PARAMETERS]
     assert [c.name for c in generated if c.kind == "layer"] == list(LAYER_NAMES)
     # the panel's source names no parameter, technique or layer by hand
     source = (Path(__file__).parents[1] / "src/dermis/viewer/panel.py").read_text()
@@ -135,7 +136,7 @@ def test_controls_are_grouped_under_the_tables_sections(fresh):
     headers = [n for k, n in drawn if k == "section"]
     assert headers == [section.name for section in SECTIONS]
     tops = [drawn[("section", name)][1] for name in headers] + [float("inf")]
-    for entry, kind in [(p, "color" if p.kind == "color" else "slider") for p in PARAMETERS] + \
+    for entry, kind in [(p, {"color": "color", "rgb": "rgb"}.get(p.kind, "slider")) for p in PARAMETERS] + \
             [(t, "technique") for t in TECHNIQUES]:
         k = headers.index(entry.section)
         assert tops[k] < drawn[(kind, entry.name)][1] < tops[k + 1], (entry.name, entry.section)

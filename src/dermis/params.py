@@ -8,7 +8,7 @@ Every other place derives from here: the GLSL uniform block (render.uniforms),
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 from .errors import DermisError, short_repr
@@ -27,12 +27,17 @@ class Parameter:
     max: float
     units: str
     doc: str
-    kind: str = "float"  # "float" or "color" (linear RGB, each channel in [min, max])
+    kind: str = "float"  # "float", "color" (linear RGB) or "rgb" (a quantity per channel); each channel in [min, max]
     section: str = ""  # a SECTIONS name: where the viewer's panel and the docs group it (set by _in below)
 
     @property
+    def per_channel(self) -> bool:
+        """Three values, red, green, blue: a colour or a quantity per channel."""
+        return self.kind in ("color", "rgb")
+
+    @property
     def glsl_type(self) -> str:
-        return "vec3" if self.kind == "color" else "float"
+        return "vec3" if self.per_channel else "float"
 
 
 @dataclass(frozen=True)
@@ -88,6 +93,10 @@ def _in(section: str, *entries):
     return tuple(replace(entry, section=section) for entry in entries)
 
 
+# Jensen et al.'s skin1 as a mean free path l per channel: the length d of Burley's profile fitted to the
+# Monte-Carlo walk of its coefficients (optics.transmittance.skin_shape_length_mm) times s(Rd), so that at
+# skin1's own albedo d = l / s(A) is that fit (optics.transmittance.mean_free_path_mm; tests/test_optics.py)
+SKIN1_MEAN_FREE_PATH_MM = (2.440, 1.678, 0.978)
 PARAMETERS: tuple[Parameter, ...] = (
     # output
     *_in("output",
@@ -169,6 +178,10 @@ PARAMETERS: tuple[Parameter, ...] = (
                   "bleeds into shadow (skin's red edge response still holds 8 % at 4 mm) [FaceWorks]"),
         Parameter("curvature_scale", 1.0, 0.0, 4.0, "",
                   "scales the surface curvature the pre-integrated diffuse reads (1: the mesh's own) [Penner 2011]"),
+        Parameter("mean_free_path_mm", SKIN1_MEAN_FREE_PATH_MM, 0.01, 20.0, "mm",
+                  "how far light scatters in the skin, per channel: the profile's shape length is this over s(A) of "
+                  "the albedo A [Christensen & Burley 2015, Eq. 5]; default skin1's (a [skin] medium gives its own)",
+                  kind="rgb"),
     ),
     # diffusion passes on the skin's profile (beyond the paper)
     *_in("diffusion",
@@ -215,8 +228,9 @@ TECHNIQUES: tuple[Technique, ...] = (
         Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
                   "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
         Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
-        Technique("skin-albedo", False, "the diffuse albedo from the skin's coefficients (its total diffuse reflectance) "
-                  "times the colour map as a pigment modulation, as the path tracer sees the skin", ("color",)),
+        Technique("skin-albedo", False, "the colour map as the skin's multiple-scattering albedo: each texel's profile "
+                  "length from its albedo and the mean free path (d = l / s(A), Christensen & Burley 2015); off: one "
+                  "length for all the skin, the scene's medium's", ("color",)),
         Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
                   "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
         Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
@@ -287,11 +301,13 @@ PRESET_NAMES = tuple(p.name for p in PRESETS)
 
 @dataclass(frozen=True)
 class Shading:
-    """A look: which techniques a way of shading skin switches on and off (the rest keep their state)."""
+    """A look: which techniques a way of shading skin switches on and off (the rest keep their state), and
+    the values it sets (the rest keep theirs)."""
 
     name: str
     doc: str
     techniques: dict
+    values: dict = field(default_factory=dict)
 
 
 # The paper's additive terms (the ramp, Campin's SSS, rim light, Eq. 1's colour and Eq. 3-4) add light a
@@ -302,13 +318,17 @@ PAPER_TERMS = ("ramp", "backscatter", "sss", "translucency", "rim", "specular", 
 # (docs/measurements/bench.json, "penumbra"; tests/test_docs.py checks these numbers against it), and at
 # the references' sizes a millimetre of bleed is not measurable (it moves rel. RMSE* by under 0.004):
 # docs/accuracy.md
+# The paper art-directs the environment's diffuse light (dimmer, flatter, less saturated); the physical look
+# takes the light as it is, so a uniform white environment on a white skin returns white (a white furnace)
+PHYSICAL_ENVIRONMENT = {"env_diffuse_intensity": 1.0, "env_contrast": 1.0, "env_saturation": 1.0}
 PHYSICAL_TERMS = ("specular-physical", "fresnel-diffuse", "pre-integrated", "transmittance", "skin-albedo")
 SHADINGS: tuple[Shading, ...] = (
     Shading("paper", "the paper's look (the default): every technique of §2-§5 at its default",
             {t.name: t.default for t in TECHNIQUES if t.name in PAPER_TERMS + PHYSICAL_TERMS}),
-    Shading("physical", "the skin's own optics: the boundary's Fresnel specular over a Fresnel-weighted diffuse; "
-                        "the paper's additive terms off",
-            {**{name: False for name in PAPER_TERMS}, **{name: True for name in PHYSICAL_TERMS}}),
+    Shading("physical", "the skin's own optics: the colour map as the skin's albedo, the boundary's Fresnel specular "
+                        "over the diffuse it leaves; the paper's additive terms off; the environment as given",
+            {**{name: False for name in PAPER_TERMS}, **{name: True for name in PHYSICAL_TERMS}},
+            PHYSICAL_ENVIRONMENT),
 )
 SHADING_NAMES = tuple(s.name for s in SHADINGS)
 
@@ -376,10 +396,11 @@ def _number(name: str, value) -> float:
 def validate(name: str, value) -> float | tuple[float, float, float]:
     """Check one value against its parameter's kind and range; return it normalised."""
     p = parameter(name)
-    if p.kind == "color":
+    if p.per_channel:
         if isinstance(value, (list, tuple)):
             if len(value) != 3:
-                raise ParamError(f"parameter '{name}' is a colour: give three numbers r,g,b")
+                raise ParamError(f"parameter '{name}' is {'a colour' if p.kind == 'color' else 'per channel'}: "
+                                 "give three numbers r,g,b")
             values = tuple(_number(name, c) for c in value)
         else:
             values = (_number(name, value),) * 3
@@ -390,7 +411,7 @@ def validate(name: str, value) -> float | tuple[float, float, float]:
             units = f" {p.units}" if p.units else ""
             shown = f"{v:g}" if not math.isfinite(v) or float(f"{v:g}") == v else repr(v)  # 1 + 1e-9 is not "1"
             raise ParamError(f"parameter '{name}' = {shown} is out of range [{p.min:g}, {p.max:g}]{units}")
-    return values if p.kind == "color" else values[0]
+    return values if p.per_channel else values[0]
 
 
 def parse_assignment(text: str) -> tuple[str, float | tuple[float, float, float]]:
@@ -399,7 +420,7 @@ def parse_assignment(text: str) -> tuple[str, float | tuple[float, float, float]
         raise ParamError(f"--set '{text}': write it as NAME=VALUE, for example specular_power=60")
     name, raw = (s.strip() for s in text.split("=", 1))
     p = parameter(name)
-    value = raw.split(",") if p.kind == "color" else raw
+    value = raw.split(",") if p.per_channel else raw
     return name, validate(name, value)
 
 
@@ -413,6 +434,7 @@ class Params:
     def __init__(self, values: dict | None = None, techniques: dict[str, bool] | None = None):
         self._values = {p.name: p.default for p in PARAMETERS}
         self._techniques = {t.name: t.default for t in TECHNIQUES}
+        self._before_shading: dict = {}  # the values the last shading replaced, given back by the next one
         for name, value in (values or {}).items():
             self[name] = value
         for name, on in (techniques or {}).items():
@@ -442,16 +464,26 @@ class Params:
         return dict(self._techniques)
 
     def apply_shading(self, name: str) -> None:
-        """Switch the techniques of a look (params.SHADINGS) on and off."""
-        for technique_name, on in shading(name).techniques.items():
+        """Switch the techniques of a look (params.SHADINGS) on and off and set its values. The values the
+        previous shading set go back to what they were before it (a look switched back and forth in the
+        viewer keeps the preset's and the user's values)."""
+        look = shading(name)
+        for technique_name, on in look.techniques.items():
             self.set_technique(technique_name, on)
+        for key, value in self._before_shading.items():
+            self[key] = value
+        self._before_shading = {key: self[key] for key in look.values}
+        for key, value in look.values.items():
+            self[key] = value
 
     def apply_preset(self, name: str) -> None:
         for key, value in preset(name).values.items():
             self[key] = value
 
     def copy(self) -> "Params":
-        return Params(self._values, self._techniques)
+        twin = Params(self._values, self._techniques)
+        twin._before_shading = dict(self._before_shading)
+        return twin
 
     def __repr__(self) -> str:
         changed = {k: v for k, v in self._values.items() if v != PARAMETERS_BY_NAME[k].default}

@@ -132,7 +132,7 @@ def _check_value(axis: str, value, where: str):
         return number(value, where, -89.0, 89.0)
     if axis.startswith("set."):
         p = _PARAMETERS[axis[4:]]
-        if p.kind == "color":
+        if p.per_channel:
             from ..checked_values import triple
 
             return triple(value, where, p.min, p.max, "r, g, b")

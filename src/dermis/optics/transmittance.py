@@ -50,3 +50,11 @@ def skin_shape_length_mm(medium) -> np.ndarray:
     d.setflags(write=False)
     return d
 
+
+def mean_free_path_mm(medium) -> np.ndarray:
+    """The mean free path l per channel, mm, that gives a skin medium's profile length at its own albedo:
+    d = l / s(Rd) [Christensen & Burley 2015, Eq. 5], so l = d s(Rd). The physical look takes l (a
+    parameter, mean_free_path_mm) and each texel's albedo A, and shades with d = l / s(A)."""
+    from .burley import shape_searchlight
+
+    return skin_shape_length_mm(medium) * shape_searchlight(np.asarray(medium.realtime_albedo, np.float64))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from ..optics.pre_integrated import MAX_CURVATURE_PER_MM
+from ..optics.pre_integrated import MAX_CURVATURE_IN_D, MAX_CURVATURE_PER_MM
 from ..optics.shadow_penumbra import PENUMBRA_MM_RANGE
 from ..params import LAYERS
 from . import uniforms
@@ -25,6 +25,7 @@ def layer_defines() -> str:
 @lru_cache(maxsize=1)
 def prelude() -> str:
     constants = (f"#define MAX_CURVATURE_PER_MM {MAX_CURVATURE_PER_MM:.6f}\n"
+                 f"#define MAX_CURVATURE_IN_D {MAX_CURVATURE_IN_D:.6f}\n"
                  f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})")
     return "\n".join((glsl_defines(), uniforms.glsl_declaration(), FRAME.glsl(), glsl_declarations(),
                       layer_defines(), constants))

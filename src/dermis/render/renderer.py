@@ -52,11 +52,6 @@ FLOOR_REPLACES = frozenset({"skin.frag", "ts_dilate.frag", "ts_blur.frag", "post
 SAMPLE_COUNTS = (0, 1, 2, 4, 8, 16)  # MSAA sample counts GL drivers take
 
 
-def _skin_rd(medium) -> tuple[float, float, float]:
-    """The scene's skin's total diffuse reflectance per channel (the physical look's albedo)."""
-    return tuple(float(v) for v in medium.realtime_albedo)
-
-
 def _skin_shape_mm(medium) -> tuple[float, float, float]:
     """Christensen-Burley's shape length d per channel of the scene's skin, mm (the transmittance's falloff)."""
     from ..optics.transmittance import skin_shape_length_mm
@@ -256,7 +251,6 @@ class Renderer:
         self._packs = MapPacks(self)
         # maps the scene has, so shaders can derive a stand-in for the ones it lacks
         self._map_defines = frozenset("HAS_" + kind.upper().replace("-", "_") for kind in scene.maps)
-        self._pigment_scale = None  # skin-albedo's, from the colour map: made when the technique is first on
         self.ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # no seams between cube faces in blurred lookups
         if environment is None and getattr(scene, "environment", None) is not None:
             from ..bake.environment import load_environment
@@ -480,15 +474,6 @@ class Renderer:
     def camera(self) -> Camera:
         return frame_box(self.scene.camera, *self._bounds, self.size[0] / self.size[1])
 
-    def _skin_pigment_scale(self) -> tuple[float, float, float]:
-        """1 / the colour map's 99th percentile per channel (skin-albedo), computed once: a percentile of a
-        4K map is not free, and the paper's look never needs it."""
-        if self._pigment_scale is None:
-            from ..optics.skin_albedo import pigment_scale
-
-            self._pigment_scale = tuple(float(v) for v in pigment_scale(self.scene.maps.get("color")))
-        return self._pigment_scale
-
     def _skin_tables(self):
         """The scene's skin's tables (optics.pre_integrated, optics.shadow_penumbra), made once per medium."""
         medium = self.scene.skin
@@ -498,7 +483,7 @@ class Renderer:
             for texture in self._skin_table_textures or ():
                 texture.release()
             self._skin_table_textures = []
-            for table in (pre_integrated.medium_table(medium), shadow_penumbra.medium_table(medium)):
+            for table in (pre_integrated.skin_table(), shadow_penumbra.medium_table(medium)):
                 h, w, channels = table.shape
                 texture = self.ctx.texture((w, h), channels, np.ascontiguousarray(table).tobytes(), dtype="f4")
                 texture.repeat_x = texture.repeat_y = False
@@ -593,9 +578,8 @@ class Renderer:
             self._params_ubo.write(uniforms.pack(params))
             self._uploaded_values = values
         skin = self.scene.skin
-        skin_albedo = params.enabled("skin-albedo")
         key = (self.scene.camera, self.scene.lights, self.size, params.enabled("shadows"), layer,
-               self.scene.units_per_meter, id(self.environment), skin, skin_albedo)
+               self.scene.units_per_meter, id(self.environment), skin)
         if key != self._frame_key:
             cam = self.camera()
             view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
@@ -605,7 +589,6 @@ class Renderer:
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
                 env_mean=self._env_mean, env_sh=self._env_sh, skin_shape_mm=_skin_shape_mm(skin),
-                skin_rd=_skin_rd(skin), pigment_scale=self._skin_pigment_scale() if skin_albedo else (1.0, 1.0, 1.0),
             ))
             self._frame_key, self._projections = key, projections
         return self._projections

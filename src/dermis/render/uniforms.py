@@ -12,7 +12,7 @@ from .std140 import Block, Field
 
 SKIN_PARAMS = Block("SkinParams", 0, tuple(
     # colours first, so the floats fill the tail of the last vec3 and then pack four to a vec4
-    Field(f"u_{p.name}", p.glsl_type, p.doc) for p in sorted(PARAMETERS, key=lambda p: p.kind != "color")))
+    Field(f"u_{p.name}", p.glsl_type, p.doc) for p in sorted(PARAMETERS, key=lambda p: not p.per_channel)))
 BLOCK_NAME, BLOCK_BINDING = SKIN_PARAMS.name, SKIN_PARAMS.binding
 
 

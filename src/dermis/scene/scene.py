@@ -84,6 +84,17 @@ def missing_map_notices(maps: dict, params: Params) -> list[str]:
     return notices
 
 
+def _skin_params(settings: dict) -> dict:
+    """The scene file's [params], with the mean free path of the skin its [skin] table names (where [params]
+    does not set one): a scene's own medium is a value of the scene, under what it sets itself."""
+    params = settings["params"]
+    if "skin" not in settings or "mean_free_path_mm" in params:
+        return params
+    from ..optics.transmittance import mean_free_path_mm
+
+    return {"mean_free_path_mm": tuple(round(float(v), 4) for v in mean_free_path_mm(settings["skin"])), **params}
+
+
 def load_scene(
     source: str | Path | None = None,
     *,
@@ -170,7 +181,7 @@ def load_scene(
     for request in settings["maps"] + list(maps or []):
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
 
-    own = SceneSettings(settings.get("shading"), settings.get("look"), settings["params"], settings["techniques"])
+    own = SceneSettings(settings.get("shading"), settings.get("look"), _skin_params(settings), settings["techniques"])
     try:
         params = layered_params(own, render)
     except ParamError as exc:

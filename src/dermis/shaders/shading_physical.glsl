@@ -22,44 +22,55 @@ float physical_specular_strength(float oiliness) {
     return u_spec_strength * min(oiliness / NEUTRAL_OILINESS, MAX_OIL_GAIN);
 }
 
+// What the model reads of the surface once per pixel, not once per light.
+void physical_surface(inout SkinPixel p) {
+    p.spec_roughness = physical_specular_roughness(p.oiliness);
+    p.spec_strength = physical_specular_strength(p.oiliness);
+}
+
 // One light's share (skin_shading.glsl's light loop), after the paper's.
 void physical_light(SkinPixel p, SkinLight l, inout SkinLobes lobes) {
 #ifdef TECH_PRE_INTEGRATED
     // per channel, red from the blurred normal (its detail is what the profile blurs away) to blue
     // from the detail one; the shadow scattered through the profile when shadow-penumbra is on
     lobes.diffuse = l.E * (diffuse_pre_integrated_per_channel(t_pre_integrated, p.N_blurred, p.N, l.L,
-                                                              p.curvature_per_mm, MAX_CURVATURE_PER_MM)
+                                                              p.curvature_per_mm, p.shape_mm)
                            * l.diffuse_visibility);
 #endif
 #ifdef TECH_FRESNEL_DIFFUSE
     lobes.diffuse *= fresnel_transmittance(dot(p.N, l.L), p.NoV, u_boundary_f0);
 #endif
 #ifdef TECH_SPECULAR_PHYSICAL
-    lobes.specular = l.E * l.visibility * specular_dual_lobe(p.N_spec, l.L, p.V, physical_specular_roughness(p.oiliness),
+    lobes.specular = l.E * l.visibility * specular_dual_lobe(p.N_spec, l.L, p.V, p.spec_roughness,
                                                              vec2(u_lobe_roughness_0, u_lobe_roughness_1), u_lobe_mix,
-                                                             physical_specular_strength(p.oiliness), u_boundary_f0);
+                                                             p.spec_strength, u_boundary_f0);
 #endif
 #ifdef TECH_TRANSMITTANCE
-    lobes.transmitted = l.E * transmitted_light(l.thickness_mm, u_skin_shape_mm.rgb, p.N, l.L);
+    lobes.transmitted = l.E * transmitted_light(l.thickness_mm, p.shape_mm, p.N, l.L);
 #endif
+}
+
+// The specular's directional albedo at the pixel: the share of the light from every direction that the
+// boundary reflects toward the eye (split sum, Karis' analytic DFG), at most 1.
+vec3 physical_specular_albedo(SkinPixel p) {
+    vec2 ab = env_brdf_approx(max(dot(p.N_spec, p.V), 0.0), sqrt(p.spec_roughness));
+    return vec3(min(p.spec_strength * (u_boundary_f0 * ab.x + ab.y), 1.0));
 }
 
 // The terms shaded once per pixel, after the paper's.
 void physical_pixel(SkinPixel p, SkinDirect direct, inout SkinLayers layers) {
 #ifdef TECH_FRESNEL_DIFFUSE
-    // light entering from the whole hemisphere: Schlick's F averaged over cosine-weighted directions is
-    // F0 + (1 - F0) / 21; out toward the eye at N.V
-    layers.ambient *= (1.0 - (u_boundary_f0 + (1.0 - u_boundary_f0) / 21.0)) * (1.0 - fresnel_schlick(p.NoV, u_boundary_f0));
+    // energy: the environment's light enters the skin where the boundary does not reflect it, so the
+    // diffuse keeps what the specular leaves; in a white furnace a white albedo returns 1
+    layers.ambient *= 1.0 - physical_specular_albedo(p);
 #endif
 #ifdef TECH_SPECULAR_PHYSICAL
     // split sum [Karis 2013]: the prefiltered cube at the mip whose lobe is as wide as the reflected
     // Beckmann lobe (about 2m radians; a level of s texels a side blurs by pi / (4 s) radians,
     // bake/environment.py), times the lobe's directional albedo
-    float m = physical_specular_roughness(p.oiliness);
-    float lod = max(log2(8.0 * m * float(textureSize(t_env_radiance, 0).x) / PI), 0.0);
-    vec2 ab = env_brdf_approx(max(dot(p.N_spec, p.V), 0.0), sqrt(m));
-    layers.specular = direct.lobes.specular + physical_specular_strength(p.oiliness) * p.occlusion
-        * textureLod(t_env_radiance, reflect(-p.V, p.N_spec), lod).rgb * (u_boundary_f0 * ab.x + ab.y);
+    float lod = max(log2(8.0 * p.spec_roughness * float(textureSize(t_env_radiance, 0).x) / PI), 0.0);
+    layers.specular = direct.lobes.specular + p.occlusion * physical_specular_albedo(p)
+        * textureLod(t_env_radiance, reflect(-p.V, p.N_spec), lod).rgb;
 #endif
 #ifdef TECH_TRANSMITTANCE
     layers.translucency += p.albedo * direct.lobes.transmitted * u_transmittance_intensity / PI;

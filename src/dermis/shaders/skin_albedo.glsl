@@ -1,8 +1,10 @@
-// The physical look's diffuse albedo: the skin's own total diffuse reflectance Rd per channel (from its
-// scattering coefficients, dermis.optics) times the colour map as a pigment modulation m, the map in
-// linear light scaled so its 99th percentile is 1 and clipped there (optics/skin_albedo.py: the path
-// tracer's pigment filter is the same m). The map brings lips, brows and freckles; the coefficients the
-// skin's colour. Replaces the colour map as the albedo.
-vec3 skin_albedo(vec3 color_map_linear, vec3 rd, vec3 pigment_scale) {
-    return rd * min(color_map_linear * pigment_scale, vec3(1.0));
+// The physical look's albedo is the colour map itself, in linear light: the skin's multiple-scattering
+// albedo A per texel and channel, as Unreal's Subsurface Profile, HDRP's diffusion profiles and Cycles'
+// Random Walk (Skin) take the base colour. How far the light scatters is a separate control, the mean
+// free path l per channel; with A it gives the diffusion profile's shape length d = l / s(A)
+// [Christensen & Burley 2015, Eq. 5, optics/burley.py], which every physical term reads per texel.
+vec3 skin_shape_length_mm(vec3 albedo, vec3 mean_free_path_mm) {
+    vec3 a = clamp(albedo, 0.0, 1.0);
+    vec3 s = 1.85 - a + 7.0 * abs(a - 0.8) * (a - 0.8) * (a - 0.8);
+    return mean_free_path_mm / s;
 }

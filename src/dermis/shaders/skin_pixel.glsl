@@ -26,7 +26,8 @@ struct SkinPixel {
     vec3 N_spec;            // the specular's: detail stronger in highlights (§4)
     float NoV;
     float luminance;        // how lit the point is, 0..1, by the blurred normal: drives Eq. 1, Eq. 2, the detail
-    vec3 albedo;            // the colour map, linear (or the skin's own albedo times it: skin-albedo)
+    vec3 albedo;            // the colour map, linear: the skin's multiple-scattering albedo in the physical look
+    vec3 shape_mm;          // the diffusion profile's shape length d per channel, mm (skin_albedo.glsl)
     vec3 saturated;         // Eq. 1's saturated colour map (derived from the colour map when the scene has none)
     float oiliness;         // §4 oiliness map (neutral 0.25)
     float roughness;        // §3.1 diffuse map
@@ -35,6 +36,8 @@ struct SkinPixel {
     vec3 sss_map;           // §5.1 subsurface colour map
     float tmap;             // Eq. 3: how translucent the point may be (ear and nose masks, by the view)
     float curvature_per_mm; // 1 / radius of the surface (pre-integrated diffuse)
+    float spec_roughness;   // the physical specular's Beckmann slope m, from the oiliness (shading_physical.glsl)
+    float spec_strength;    // and its strength
 };
 
 // How lit the point is, in [0, 1]: each light's luminance on normal N past its shadow.
@@ -76,8 +79,9 @@ SkinPixel read_skin_pixel(SurfacePoint s, LightVisibility vis) {
     p.N_spec = tangent_to_world(scale_normal_tilt(p.n_detail, detail * u_detail_highlight), p.N_geom, s.tangent);
 
     p.albedo = SAMPLE_MAP(t_color, p.uv).rgb;
+    p.shape_mm = u_skin_shape_mm.rgb;   // the scene's skin, one length for all of it
 #ifdef TECH_SKIN_ALBEDO
-    p.albedo = skin_albedo(p.albedo, u_skin_rd.rgb, u_pigment_scale.rgb);
+    p.shape_mm = skin_shape_length_mm(p.albedo, u_mean_free_path_mm);   // each texel's own, from its albedo
 #endif
 #ifdef HAS_COLOR_SATURATED
     p.saturated = SAMPLE_MAP(t_color_saturated, p.uv).rgb;

@@ -11,6 +11,7 @@
 SkinPixel skin_pixel(SurfacePoint s, LightVisibility vis) {
     SkinPixel p = read_skin_pixel(s, vis);
     paper_surface(p);
+    physical_surface(p);
     p.NoV = max(dot(p.N, p.V), 0.0);
     return p;
 }

@@ -39,7 +39,7 @@ class Control:
 
 
 def parameter_control(p: Parameter) -> Control:
-    return Control("color" if p.kind == "color" else "slider", p.name, p.doc)
+    return Control({"color": "color", "rgb": "rgb"}.get(p.kind, "slider"), p.name, p.doc)
 
 
 def controls() -> tuple[Control, ...]:
@@ -70,7 +70,7 @@ def slider_format(p: Parameter) -> str:
 
 def tooltip(p: Parameter) -> str:
     units = f" {p.units}" if p.units else ""
-    default = ", ".join(f"{c:g}" for c in p.default) if p.kind == "color" else f"{p.default:g}"
+    default = ", ".join(f"{c:g}" for c in p.default) if p.per_channel else f"{p.default:g}"
     return f"{p.doc}\nrange {p.min:g} to {p.max:g}{units}, default {default}\nright-click: reset to the default"
 
 
@@ -349,6 +349,9 @@ class Panel:
             imgui.push_style_color(imgui.Col_.frame_bg, CHANGED)
         if p.kind == "color":
             changed, rgb = imgui.color_edit3(p.name, list(value), imgui.ColorEditFlags_.float)
+            new = tuple(min(p.max, max(p.min, float(c))) for c in rgb)
+        elif p.kind == "rgb":
+            changed, rgb = imgui.slider_float3(p.name, list(value), p.min, p.max, slider_format(p), slider_flags(p))
             new = tuple(min(p.max, max(p.min, float(c))) for c in rgb)
         else:
             changed, new = imgui.slider_float(p.name, float(value), p.min, p.max, slider_format(p), slider_flags(p))
