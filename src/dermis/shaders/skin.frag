@@ -16,7 +16,7 @@
 void main() {
     SurfacePoint s;
     float coverage = surface_at_fragment(s);
-    if (coverage == 0.0) {
+    if (SURFACE_MAY_BE_MISSING && coverage == 0.0) {
         write_uncovered();
         return;
     }

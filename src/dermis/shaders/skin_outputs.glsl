@@ -58,7 +58,7 @@ void write_skin(SurfacePoint s, SkinPixel p, LightVisibility vis, SkinLayers lay
     shown -= scattered;
     vec3 exit_filter = sqrt(max(p.albedo, vec3(1e-4)));
     aux.gba = exit_filter;
-    out_scattered = vec4(scattered / exit_filter * coverage, distance);
+    out_scattered = vec4(scattered / exit_filter * coverage, coverage > 0.0 ? distance : 0.0);
 #endif
     out_color = vec4(shown, 1.0) * coverage;
     out_aux = aux * coverage;

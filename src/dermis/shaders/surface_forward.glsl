@@ -7,6 +7,8 @@ in vec3 v_normal;
 in vec4 v_tangent;
 in vec2 v_uv;
 
+const bool SURFACE_MAY_BE_MISSING = false;   // a fragment is there by definition
+
 // The point this fragment shows, and how much of the pixel it covers: all of it (MSAA resolves edges).
 float surface_at_fragment(out SurfacePoint s) {
     s.world_pos = v_world_pos;

@@ -106,6 +106,8 @@ void upsample_half_rate(vec2 frag, SurfacePoint s) {
 #endif
 
 #ifdef DIFFUSE_HALF_RATE
+const bool SURFACE_MAY_BE_MISSING = true;   // a block no triangle shows is left unshaded (skin.frag)
+
 // The half-rate pass: half-rate pixel (i, j) shades, at the centre of full-rate pixels 2i..2i+1,
 // 2j..2j+1, the first triangle any of their samples shows (left to right, bottom to top). Returns
 // 1, or 0 where none shows one.
@@ -130,6 +132,11 @@ float surface_at_fragment(out SurfacePoint s) {
     return 1.0;
 }
 #else
+// Every pixel is shaded, an uncovered one at triangle 0 and weighted 0: a branch around the shading
+// would put the whole shader under an execution mask, which costs a software rasteriser more (+4 %
+// measured on llvmpipe) than the few empty pixels of the covered cells save.
+const bool SURFACE_MAY_BE_MISSING = false;
+
 // The point this pixel shows, and the fraction of its samples the mesh covers (0: none).
 // One triangle shades the pixel, weighted by the samples the mesh covers: the one under most
 // samples (ties: the first). Shading a second triangle where two meet would double the cost of
