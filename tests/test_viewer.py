@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -108,6 +109,16 @@ class Shift:
 
 
 # --- the panel is the parameter table ----------------------------------------------------------------
+def test_the_panel_says_where_the_albedo_comes_from(fresh):
+    from dermis.viewer.panel import albedo_source
+
+    assert ("scene", "albedo") in fresh.panel.drawn
+    scene = fresh.renderer.scene
+    assert albedo_source(scene).startswith("albedo: the colour map (")
+    bare = replace(scene, maps={k: m for k, m in scene.maps.items() if k != "color"})
+    assert "the scene has no colour map" in albedo_source(bare)
+
+
 def test_panel_lists_exactly_the_parameter_table(fresh):
     from dermis.viewer.panel import controls
 

@@ -63,6 +63,18 @@ def slider_flags(p: Parameter) -> int:
     return flags
 
 
+def albedo_source(scene) -> str:
+    """Where the skin's albedo comes from: the colour map (the physical look's albedo), or the uniform
+    colour a scene without one gets."""
+    color = scene.maps.get("color")
+    if color is None:
+        from ..scene.maps import MAP_KINDS
+
+        neutral = ", ".join(f"{c:.2f}" for c in MAP_KINDS["color"].neutral)
+        return f"albedo: a uniform colour, linear {neutral} (the scene has no colour map)"
+    return f"albedo: the colour map ({color.source}, {color.color_space})"
+
+
 def slider_format(p: Parameter) -> str:
     span = p.max - p.min
     return "%.1f" if span >= 100 else "%.2f" if span >= 10 else "%.3f"
@@ -393,6 +405,8 @@ class Panel:
         if not imgui.collapsing_header("Scene and shaders", imgui.TreeNodeFlags_.default_open):
             return
         imgui.text_wrapped(f"scene: {v.renderer.scene.source}")
+        imgui.text_wrapped(albedo_source(v.renderer.scene))
+        self._record("scene", "albedo")
         _, self.path_text = imgui.input_text("path", self.path_text)
         if imgui.is_item_hovered():
             imgui.set_tooltip("a mesh (.glb/.gltf/.obj) or a scene file (.toml); empty: the default head")
