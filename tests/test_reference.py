@@ -221,6 +221,8 @@ def test_stored_reference_frames_the_real_time_scene(name, ctx):
     a, b = ref.image[..., 3] > 0.5, alpha > 0.5
     assert (a & b).sum() / (a | b).sum() > 0.95  # same camera, same silhouette
 
+ALL_MODES_ON = "sphere-front"  # every mode on one scene; on the others the modes the checks below read
+
 
 @pytest.fixture(scope="module")
 def comparisons():
@@ -228,7 +230,8 @@ def comparisons():
     out = {}
     for name in ("sphere-front", "head-side", "sphere-back", "head-back", "slab-back"):
         path = cmp.stored_reference_path(name)  # shipped with the package: missing is a failure
-        out[name] = cmp.compare(scenes.build(name).scene, cmp.read_reference(path, name), frames=0, name=name)
+        modes = None if name == ALL_MODES_ON else ["lambert", *SUBSURFACE_MODES]
+        out[name] = cmp.compare(scenes.build(name).scene, cmp.read_reference(path, name), modes, frames=0, name=name)
     return out
 
 
@@ -238,7 +241,8 @@ def _by_mode(comparison):
 
 def test_compare_metrics_are_finite(comparisons):
     for name, comparison in comparisons.items():
-        assert [r.mode for r in comparison.results] == list(cmp.MODE_NAMES)
+        wanted = list(cmp.MODE_NAMES) if name == ALL_MODES_ON else ["lambert", *SUBSURFACE_MODES]
+        assert [r.mode for r in comparison.results] == wanted
         for r in comparison.results:
             assert 0.0 <= r.flip <= 1.0, (name, r)
             assert math.isfinite(r.rel_l1) and math.isfinite(r.rel_rmse) and math.isfinite(r.ratio), (name, r)
