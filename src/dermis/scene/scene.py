@@ -84,15 +84,23 @@ def missing_map_notices(maps: dict, params: Params) -> list[str]:
     return notices
 
 
-def _skin_params(settings: dict) -> dict:
+def _skin_params(settings: dict, notices: list[str]) -> dict:
     """The scene file's [params], with the mean free path of the skin its [skin] table names (where [params]
-    does not set one): a scene's own medium is a value of the scene, under what it sets itself."""
+    does not set one): a scene's own medium is a value of the scene, under what it sets itself. A medium
+    that scatters further or nearer than the parameter's range gets the range's end, announced."""
     params = settings["params"]
     if "skin" not in settings or "mean_free_path_mm" in params:
         return params
     from ..optics.transmittance import mean_free_path_mm
+    from ..params import PARAMETERS_BY_NAME
 
-    return {"mean_free_path_mm": tuple(round(float(v), 4) for v in mean_free_path_mm(settings["skin"])), **params}
+    p = PARAMETERS_BY_NAME["mean_free_path_mm"]
+    derived = [round(float(v), 4) for v in mean_free_path_mm(settings["skin"])]
+    kept = tuple(min(p.max, max(p.min, v)) for v in derived)
+    if list(kept) != derived:
+        notices.append(f"[skin]: its mean free path {', '.join(f'{v:g}' for v in derived)} mm is outside "
+                       f"{p.min:g}-{p.max:g} mm; the physical look uses {', '.join(f'{v:g}' for v in kept)} mm")
+    return {"mean_free_path_mm": kept, **params}
 
 
 def load_scene(
@@ -181,7 +189,8 @@ def load_scene(
     for request in settings["maps"] + list(maps or []):
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
 
-    own = SceneSettings(settings.get("shading"), settings.get("look"), _skin_params(settings), settings["techniques"])
+    own = SceneSettings(settings.get("shading"), settings.get("look"), _skin_params(settings, notices),
+                        settings["techniques"])
     try:
         params = layered_params(own, render)
     except ParamError as exc:
