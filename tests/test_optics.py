@@ -229,3 +229,16 @@ def test_profile_table_and_plot(tmp_path):
     result = runner.invoke(app, ["profile", "--plot", str(plot)])
     assert result.exit_code == 0, result.output
     assert plot.stat().st_size > 10_000 and "Monte Carlo" in result.output and "burley" in result.output
+
+
+def test_a_medium_inverted_from_an_albedo_reflects_that_albedo():
+    """The path tracer's medium for a colour map (groundwork: the references do not use it yet): the
+    transport Rd inverted per channel, round trip within 1e-6."""
+    from dermis.optics.skin_albedo import medium_for_albedo, reduced_albedo_for
+
+    rd = [0.6, 0.35, 0.05]
+    medium = medium_for_albedo(rd, SKIN1)
+    np.testing.assert_allclose(medium.realtime_albedo, rd, atol=1e-6)
+    np.testing.assert_allclose(medium.sigma_t_prime, SKIN1.sigma_t_prime, rtol=1e-12)
+    with pytest.raises(ValueError, match="outside what a medium reflects"):
+        reduced_albedo_for([0.5, 1.0, 0.5])

@@ -62,3 +62,29 @@ def realtime_albedo_map(color_map, medium: SkinMedium):
     source = getattr(color_map, "source", "uniform")
     return MapImage("color", np.ascontiguousarray(albedo, np.float32), "linear",
                     f"transport albedo of {medium.name} x the colour map ({source})")
+
+
+def reduced_albedo_for(rd, eta: float = 1.4) -> np.ndarray:
+    """alpha' per channel whose semi-infinite medium reflects ``rd`` under a boundary of index ``eta``: the
+    transport equation's Rd (optics.reflectance.transport_rd, which matches the Monte-Carlo walk) inverted,
+    by Brent's method on alpha' in (0, 1). The inverse the path tracer needs to scatter as a colour map
+    says (Rd = A), where the real-time look takes A directly."""
+    from scipy.optimize import brentq
+
+    from .reflectance import transport_rd
+
+    target = np.clip(np.asarray(rd, np.float64), 0.0, None)
+    top = float(transport_rd(0.9999, eta))  # the brightest a medium with this boundary gets, just below white
+    if (target <= 0.0).any() or (target >= top).any():
+        raise ValueError(f"Rd {np.round(target, 4).tolist()} is outside what a medium reflects (0 to {top:.4f})")
+    return np.array([brentq(lambda a, t=t: float(transport_rd(a, eta)) - t, 1e-9, 0.9999, xtol=1e-8) for t in target])
+
+
+def medium_for_albedo(rd, like: SkinMedium) -> SkinMedium:
+    """A medium of ``like``'s reduced extinction sigma_t' (so its light travels as far) whose total diffuse
+    reflectance is ``rd`` per channel: sigma_s' = alpha' sigma_t', sigma_a = (1 - alpha') sigma_t'."""
+    alpha = reduced_albedo_for(rd, like.eta)
+    sigma_t = like.sigma_t_prime
+    return SkinMedium(f"{like.name} at Rd {', '.join(f'{v:.3f}' for v in np.asarray(rd, np.float64))}",
+                      tuple(float(v) for v in alpha * sigma_t), tuple(float(v) for v in (1.0 - alpha) * sigma_t),
+                      like.eta, source=f"inverted from an albedo, sigma_t' of {like.name}")
