@@ -100,6 +100,8 @@ TECHNIQUE_DOCS = {
                     "s(A) = 1.85 - A + 7 |A - 0.8|^3 per texel and channel [Christensen & Burley 2015, Eq. 5], l the "
                     "mean free path; d drives the pre-integrated diffuse and the transmittance",
                     ["mean_free_path_mm"], "diffuse"),
+    "post-scatter": ("diffusion", "exit = A instead of sqrt(A): the light blurred unfiltered, times the whole colour "
+                     "map after the blur [Unity HDRP's texturing modes]", [], "diffuse-blurred"),
     "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm; T(s) = e^(-s/d)/4 + 3 e^(-s/(3d))/4 (Burley's "
                       "profile integrated over the exit plane); light = E T(s) saturate(0.3 - N.L) albedo / pi "
                       "[Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),
@@ -137,6 +139,9 @@ def render_pictures(ctx=None) -> None:
         (IMAGES / "techniques").mkdir(exist_ok=True)
         for t in TECHNIQUES:
             on, off = sweaty.copy(), sweaty.copy()
+            if t.through:  # it changes another technique's input: shown with that one on
+                on.set_technique(t.through, True)
+                off.set_technique(t.through, True)
             on.set_technique(t.name, True)
             off.set_technique(t.name, False)
             # the sum of Gaussians replaces the texture-space pipeline's blur: shown there, on and off

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dermis.params import TECHNIQUES
+from dermis.params import TECHNIQUES, TECHNIQUES_BY_NAME
 from dermis.render.renderer import Renderer
 from dermis.scene.scene import load_scene
 
@@ -88,16 +88,12 @@ def test_sweat_zero_gives_no_perspiration(head_scene, ctx):
     assert wet[wet[..., 3] > 0.999][:, :3].max() > 0.05
 
 
-# a technique that changes what another one reads, switched with that one on: skin-albedo gives each texel
-# its own profile length, which the pre-integrated diffuse and the transmittance take
-THROUGH = {"skin-albedo": "pre-integrated"}
-
-
 @pytest.mark.parametrize("technique", [t.name for t in TECHNIQUES])
 def test_every_technique_switch_changes_the_final_image(head_scene, ctx, technique):
     scene = replace(head_scene, params=head_scene.params.copy())
-    if technique in THROUGH:
-        scene.params.set_technique(THROUGH[technique], True)
+    through = TECHNIQUES_BY_NAME[technique].through  # a technique that changes another's input: with it on
+    if through:
+        scene.params.set_technique(through, True)
     scene.params["sweat"] = 0.9  # so perspiration has beads to show, even through coarse mips
     scene.params["parallax_scale"] = 0.03  # the default shift is under a texel of this 128 px head
     on = scene.params.copy()

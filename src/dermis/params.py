@@ -48,6 +48,7 @@ class Technique:
     maps: tuple[str, ...] = ()  # map kinds it reads; without them it gets their neutral value
     derived: bool = False  # True: a lacking map is derived in the shader instead (still works)
     section: str = ""  # a SECTIONS name (set by _in below)
+    through: str = ""  # a technique whose input this one changes: it shows only with that one on
 
     @property
     def define(self) -> str:
@@ -230,7 +231,7 @@ TECHNIQUES: tuple[Technique, ...] = (
         Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
         Technique("skin-albedo", False, "the colour map as the skin's multiple-scattering albedo: each texel's profile "
                   "length from its albedo and the mean free path (d = l / s(A), Christensen & Burley 2015); off: one "
-                  "length for all the skin, the scene's medium's", ("color",)),
+                  "length for all the skin, the scene's medium's", ("color",), through="pre-integrated"),
         Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
                   "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
         Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
@@ -243,6 +244,9 @@ TECHNIQUES: tuple[Technique, ...] = (
         Technique("separable-sss", False, "separable screen-space subsurface scattering: the diffuse light blurred on "
                   "screen by two 1D passes with a kernel from the skin's profile in millimetres, depth-aware at "
                   "silhouettes, the specular added after [Jimenez et al. 2015]"),
+        Technique("post-scatter", False, "with separable-sss: the colour map applied after the blur only (HDRP's "
+                  "post-scatter texturing: the map's detail stays sharp), instead of half before and half after "
+                  "(sqrt(A) in and out, the path tracer's pigment boundary)", through="separable-sss"),
         Technique("sum-of-gaussians", False, "texture-space diffusion by the skin's profile as a sum of six Gaussians, "
                   "each a separable blur of the last, stretch-corrected, weighted per channel, instead of the paper's "
                   "single spatially varying blur (texture-space pipeline) [d'Eon, Luebke & Enderton 2007]"),

@@ -56,7 +56,11 @@ void write_skin(SurfacePoint s, SkinPixel p, LightVisibility vis, SkinLayers lay
     // does: the light is blurred over sqrt(albedo), and the exit's sqrt(albedo) rides in aux.gba
     vec3 scattered = layer_index() == LAYER_FINAL ? layers.diffuse + layers.translucency : layers.diffuse;
     shown -= scattered;
-    vec3 exit_filter = sqrt(max(p.albedo, vec3(1e-4)));
+#ifdef TECH_POST_SCATTER
+    vec3 exit_filter = max(p.albedo, vec3(1e-4));         // all of the map after the blur (post-scatter)
+#else
+    vec3 exit_filter = sqrt(max(p.albedo, vec3(1e-4)));   // half before, half after (pre- and post-scatter)
+#endif
     aux.gba = exit_filter;
     out_scattered = vec4(scattered / exit_filter * coverage, coverage > 0.0 ? distance : 0.0);
 #endif
