@@ -185,30 +185,20 @@ def render_looks() -> None:
     write_png(IMAGES / "looks-backlit.png", np.concatenate(tiles, axis=1))
 
 
-# Skin tones made from a scan's colour map (linear): a darker one (more melanin, absorbing most in blue)
-# and a paler one (the map pulled toward white); tests/test_furnace.py renders the same three
-SKIN_TONES = {"as scanned": lambda a: a, "darker": lambda a: a * (0.45, 0.33, 0.27),
-              "paler": lambda a: 1.0 - (1.0 - a) * 0.6}
-
-
 def render_skin_tones() -> None:
     """README and docs: the physical look on three skin tones made from the scan's map (the default head's
     without the scan), three-point light: the colour map is the skin's albedo, whatever the person."""
     import numpy as np
     from dataclasses import replace
 
-    from dermis.images import srgb_to_linear, to_unit_float, write_png
+    from dermis.images import write_png
+    from dermis.optics.skin_albedo import skin_tones
     from dermis.render.renderer import Renderer
-    from dermis.scene.maps import MapImage
     from dermis.scene.scene import load_scene
 
     scene = load_scene(LPS_SCENE if LPS_SCENE.exists() else None, preset="three-point", shading="physical")
-    color = scene.maps["color"]
-    albedo = to_unit_float(np.asarray(color.data))[..., :3]
-    albedo = srgb_to_linear(albedo) if color.color_space == "srgb" else albedo
     tiles = []
-    for name, tone in SKIN_TONES.items():
-        toned = MapImage("color", np.ascontiguousarray(tone(albedo), np.float32), "linear", name)
+    for toned in skin_tones(scene.maps["color"]).values():
         with Renderer(replace(scene, maps={**scene.maps, "color": toned}), size=(320, 320)) as renderer:
             tiles.append(renderer.render()[..., :3])
     write_png(IMAGES / "skin-tones.png", np.concatenate(tiles, axis=1))

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from dermis.bake.environment import cubes_from_radiance
-from dermis.images import srgb_to_linear, to_unit_float
+from dermis.optics.skin_albedo import linear_rgb, skin_tones
 from dermis.render.renderer import Renderer
 from dermis.scene.maps import MapImage
 from dermis.scene.scene import load_scene
@@ -54,21 +54,6 @@ def _render(scene, pipeline, layer, ctx):
     return image[..., :3], covered
 
 
-def _linear_map(scene) -> np.ndarray:
-    color = scene.maps["color"]
-    values = to_unit_float(np.asarray(color.data))[..., :3]
-    return srgb_to_linear(values) if color.color_space == "srgb" else values
-
-
-def _tones(scene) -> dict[str, MapImage]:
-    """The scene's colour map, and two other skin tones made from it: darker (more melanin absorbs most
-    in blue) and paler (the map pulled toward white)."""
-    albedo = _linear_map(scene).astype(np.float32)
-    return {"as scanned": MapImage("color", albedo, "linear", "the scan's colour"),
-            "darker": MapImage("color", albedo * np.float32([0.45, 0.33, 0.27]), "linear", "a darker tone"),
-            "paler": MapImage("color", 1.0 - (1.0 - albedo) * np.float32(0.6), "linear", "a paler tone")}
-
-
 @pytest.fixture(scope="module", params=["default", "lee-perry-smith"])
 def head(request, lps_scene_file):
     """The head in the physical look, loaded once (the scan's 4K maps take seconds to read)."""
@@ -91,7 +76,8 @@ def test_a_skin_map_comes_back_as_its_own_colour(head, ctx, mode):
     """Per channel, the physical look's diffuse over the same render with the colour map shown unlit in the
     same light (every physical term off: the map itself): 0.85-1.05, the hue within 5 %. Three tones in
     the single pass, the scan's own through the blurs."""
-    tones = _tones(head) if mode == "single pass" else {"as scanned": _tones(head)["as scanned"]}
+    tones = skin_tones(head.maps["color"])
+    tones = tones if mode == "single pass" else {"as scanned": tones["as scanned"]}
     for tone, color in tones.items():
         scene, pipeline = _furnace_scene(head, color, mode)
         diffuse, covered = _render(scene, pipeline, "diffuse", ctx)
@@ -117,7 +103,7 @@ def test_the_unlit_map_is_the_colour_map(ctx):
         scene.params.set_technique(technique, False)
     diffuse, covered = _render(scene, "single-pass", "diffuse", ctx)
     uv, _ = _render(scene, "single-pass", "uv", ctx)
-    albedo = _linear_map(scene)
+    albedo = linear_rgb(scene.maps["color"])
     h, w, _ = albedo.shape
     u, v = uv[covered][:, 0], uv[covered][:, 1]
     rows = np.clip(((1.0 - v) * h).astype(int), 0, h - 1)  # v = 0 at the image's bottom row (OpenGL)

@@ -1,12 +1,12 @@
-"""The skin's albedo from a colour map: the pigment modulation m(uv) the physical look and the path-traced
-reference share.
+"""The skin's albedo from a colour map, as the physical look and the path-traced reference take it.
 
-The scattering coefficients (:mod:`.medium`) give the skin's average total diffuse reflectance Rd; the
-colour map brings its spatial variation. m is the map in linear light divided per channel by its 99th
-percentile and clipped to 1. The physical look's ``skin-albedo`` computes Rd x m in the shader
-(skin_albedo.glsl, with :func:`pigment_scale`), the compare harness as a map
-(:func:`realtime_albedo_map`), and the path tracer filters light by sqrt(m) at each crossing of the
-boundary (reference.mitsuba_scene).
+The physical look takes the colour map in linear light (:func:`linear_rgb`) as the skin's albedo itself
+(skin_albedo.glsl). The stored references still scatter as a measured medium (:mod:`.medium`, skin1)
+whose total diffuse reflectance Rd the colour map modulates: m is the map divided per channel by its
+99th percentile and clipped to 1, the path tracer filters light by sqrt(m) at each crossing of the
+boundary (reference.mitsuba_scene), and the compare harness hands the real-time side Rd x m
+(:func:`realtime_albedo_map`). :func:`medium_for_albedo` inverts an albedo to a medium, for references
+that scatter as the map says (not used by them yet).
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ from .medium import SkinMedium
 MODULATION_PERCENTILE = 99.0
 
 
-def _linear_rgb(color_map) -> np.ndarray:
+def linear_rgb(color_map) -> np.ndarray:
+    """A colour map's (H, W, 3) values in linear light, float64 (a grey map's grey in all three)."""
     from ..images import srgb_to_linear, to_unit_float
 
     values = to_unit_float(np.asarray(color_map.data))
@@ -32,10 +33,10 @@ def _linear_rgb(color_map) -> np.ndarray:
 
 def pigment_scale(color_map) -> np.ndarray:
     """1 / the colour map's 99th percentile per channel in linear light (3,): m = min(colour x this, 1).
-    The physical look applies it in the shader (skin_albedo.glsl), the compare harness here."""
+    The compare harness's and the path tracer's pigment modulation."""
     if color_map is None:
         return np.ones(3)
-    scale = np.percentile(_linear_rgb(color_map).reshape(-1, 3), MODULATION_PERCENTILE, axis=0)
+    scale = np.percentile(linear_rgb(color_map).reshape(-1, 3), MODULATION_PERCENTILE, axis=0)
     return 1.0 / np.where(scale > 1e-6, scale, 1.0)
 
 
@@ -50,7 +51,20 @@ def albedo_modulation(color_map) -> np.ndarray:
     """
     if color_map is None:
         return np.ones((1, 1, 3), np.float32)
-    return np.clip(_linear_rgb(color_map) * pigment_scale(color_map), 0.0, 1.0).astype(np.float32)
+    return np.clip(linear_rgb(color_map) * pigment_scale(color_map), 0.0, 1.0).astype(np.float32)
+
+
+def skin_tones(color_map) -> dict:
+    """The colour map, and two other skin tones made from it, as linear MapImages: a darker one (more
+    melanin, absorbing most in blue) and a paler one (the map pulled toward white). The docs' tones picture
+    and the white-furnace tests render these three."""
+    from ..scene.maps import MapImage
+
+    albedo = linear_rgb(color_map).astype(np.float32)
+    tones = {"as scanned": albedo, "darker": albedo * np.float32([0.45, 0.33, 0.27]),
+             "paler": 1.0 - (1.0 - albedo) * np.float32(0.6)}
+    return {name: MapImage("color", np.ascontiguousarray(a, np.float32), "linear", f"the colour map, {name}")
+            for name, a in tones.items()}
 
 
 def realtime_albedo_map(color_map, medium: SkinMedium):

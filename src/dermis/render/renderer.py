@@ -475,7 +475,8 @@ class Renderer:
         return frame_box(self.scene.camera, *self._bounds, self.size[0] / self.size[1])
 
     def _skin_tables(self):
-        """The scene's skin's tables (optics.pre_integrated, optics.shadow_penumbra), made once per medium."""
+        """The skin's tables: the pre-integrated diffuse (one for every skin, optics.pre_integrated) and the
+        scene medium's shadow penumbra (optics.shadow_penumbra), uploaded again when the medium changes."""
         medium = self.scene.skin
         if self._skin_table_textures is None or self._skin_tables_medium != medium:
             from ..optics import pre_integrated, shadow_penumbra
