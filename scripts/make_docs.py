@@ -67,8 +67,8 @@ TECHNIQUE_DOCS = {
     "post-blur": ("§6", "a separable gaussian of the screen image with sigma = radius/2 x the first pass's translucency "
                   "factor (Eq. 4), carried in a second target", ["post_blur_radius"], "translucency"),
     # the physical look (--shading physical), beyond the paper
-    "specular-physical": ("physical", "f = rho_s D(h) F(V.H) / |L + V|^2 N.L E, D Beckmann of slope m, F Schlick with F0 "
-                          "[Kelemen & Szirmay-Kalos 2001, d'Eon & Luebke 2007]; two lobes at m s0 and m s1 mixed by lobe_mix "
+    "specular-physical": ("physical", "f = rho_s D(h) F(V.H) G1(L) G1(V) / (4 N.V) E, D Beckmann of slope m, G1 Smith's (Walter's "
+                          "rational fit), F Schlick with F0 [Walter et al. 2007]; two lobes at m s0 and m s1 mixed by lobe_mix "
                           "(Unreal's skin); reflections: prefilteredCube(R, mip of 2m) (F0 A + B) by Karis' analytic DFG",
                           ["spec_roughness", "spec_strength", "boundary_f0", "lobe_mix", "lobe_roughness_0",
                            "lobe_roughness_1"], "specular"),

@@ -232,8 +232,7 @@ def test_profile_table_and_plot(tmp_path):
 
 
 def test_a_medium_inverted_from_an_albedo_reflects_that_albedo():
-    """The path tracer's medium for a colour map (groundwork: the references do not use it yet): the
-    transport Rd inverted per channel, round trip within 1e-6."""
+    """The path tracer's medium for a colour map: the transport Rd inverted per channel, round trip within 1e-6."""
     from dermis.optics.skin_albedo import medium_for_albedo, reduced_albedo_for
 
     rd = [0.6, 0.35, 0.05]
@@ -242,3 +241,29 @@ def test_a_medium_inverted_from_an_albedo_reflects_that_albedo():
     np.testing.assert_allclose(medium.sigma_t_prime, SKIN1.sigma_t_prime, rtol=1e-12)
     with pytest.raises(ValueError, match="outside what a medium reflects"):
         reduced_albedo_for([0.5, 1.0, 0.5])
+
+
+def test_the_reference_medium_is_the_colour_maps_brightest_skin():
+    """reference_medium: a map's 99th percentile is its medium's Rd (at the scene skin's sigma_t'), so Rd x m is the
+    map itself below that percentile; a uniform map of skin1's own Rd is skin1 itself (the sphere's); no map, the
+    skin; a white map, the brightest medium there is. Its profile length is skin1's mean free path over s(A)."""
+    from dermis.optics.burley import shape_searchlight
+    from dermis.optics.skin_albedo import albedo_modulation, measured_like, reference_medium
+    from dermis.optics.transmittance import mean_free_path_mm, skin_shape_length_mm
+    from dermis.scene.maps import MapImage
+
+    rng = np.random.default_rng(3)
+    albedo = rng.uniform([0.3, 0.15, 0.1], [0.7, 0.45, 0.35], (32, 32, 3)).astype(np.float32)
+    color = MapImage("color", albedo, "linear", "test")
+    medium = reference_medium(color, SKIN2)
+    np.testing.assert_allclose(medium.realtime_albedo, np.percentile(albedo.reshape(-1, 3), 99, axis=0), rtol=1e-5)
+    np.testing.assert_allclose(medium.sigma_t_prime, SKIN2.sigma_t_prime, rtol=1e-12)
+    below = (albedo < np.percentile(albedo.reshape(-1, 3), 99, axis=0)).all(axis=2)
+    np.testing.assert_allclose((albedo_modulation(color) * medium.realtime_albedo)[below], albedo[below], rtol=1e-4)
+    assert measured_like(medium) is SKIN2 and measured_like(SkinMedium("other", (1, 1, 1), (0.1, 0.1, 0.1))) is None
+    np.testing.assert_allclose(skin_shape_length_mm(medium),
+                               mean_free_path_mm(SKIN2) / shape_searchlight(medium.realtime_albedo), rtol=1e-9)
+    uniform = MapImage("color", np.broadcast_to(SKIN1.realtime_albedo.astype(np.float32), (4, 4, 3)).copy(), "linear", "u")
+    assert reference_medium(uniform, SKIN1) is SKIN1 and reference_medium(None, SKIN2) is SKIN2
+    white = reference_medium(MapImage("color", np.ones((4, 4, 3), np.float32), "linear", "white"), SKIN1)
+    assert np.all(white.realtime_albedo > 0.9) and np.all(white.sigma_a_per_mm > 0)

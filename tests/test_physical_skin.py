@@ -44,18 +44,28 @@ def test_pre_integrated_flat_skin_is_lambert_and_curved_skin_wraps():
     assert (table >= 0).all() and (table <= 1.0 + 1e-6).all()
 
 
-@pytest.mark.parametrize("medium", [SKIN1, SKIN2])
-def test_transmittance_is_the_profile_beyond_the_thickness(medium):
-    """T(s) = int R(sqrt(s^2 + r^2)) 2 pi r dr over the exit plane, numerically, with Burley's R."""
-    from dermis.optics.burley import profile_per_mm2
+@pytest.mark.parametrize("medium", [SKIN1, SKIN2, "dark"])
+def test_transmittance_is_the_walks_scattered_light_through_a_slab(medium):
+    """T(s) against the Monte-Carlo walk through slabs (normal incidence, per photon entering), less the light
+    that never scattered, (1 - F0)^2 e^(-s sigma_t'): within 0.55-1.65x per channel at 0.5-2 mm (the fit's
+    range over six media: 0.56-1.62x), where the profile-beyond-s form it replaced gave 0.04-0.42x of the
+    walk's whole light for skin1."""
+    from dermis.optics.random_walk import random_walk
+    from dermis.optics.skin_albedo import measured_like, medium_for_albedo
+    from dermis.optics.transmittance import mean_free_path_mm
 
-    d = skin_shape_length_mm(medium)
-    r = np.geomspace(1e-5, 400.0, 200001)[:, None]
-    for s in (0.5, 2.0, 6.0):
-        integrand = profile_per_mm2(np.sqrt(s * s + r * r), 1.0, d) * 2 * np.pi * r
-        numeric = np.trapezoid(integrand, r[:, 0], axis=0)
-        np.testing.assert_allclose(transmittance(s, d), numeric, rtol=2e-3)
-    assert np.all(np.diff(transmittance(np.array([[0.0], [1.0], [3.0]]), d), axis=0) < 0)
+    if isinstance(medium, str):
+        medium = medium_for_albedo([0.3, 0.12, 0.06], SKIN1)
+    d, l = skin_shape_length_mm(medium), mean_free_path_mm(measured_like(medium))
+    f0 = ((medium.eta - 1) / (medium.eta + 1)) ** 2
+    for s in (0.5, 1.0, 2.0):
+        walk = np.array([random_walk(medium.sigma_s_prime[c], medium.sigma_a[c], medium.eta, 10000, thickness_mm=s,
+                                     seed=2).transmittance for c in range(3)])
+        scattered = walk - (1 - f0) ** 2 * np.exp(-s * medium.sigma_t_prime)
+        ratio = scattered / transmittance(s, d, l)
+        assert np.all((ratio > 0.55) & (ratio < 1.65)), (medium.name, s, ratio)
+    # none through no skin (all of it unscattered), less and less through more than a few millimetres
+    assert np.all(transmittance(0.0, d, l) == 0) and np.all(np.diff(transmittance(np.array([[4.0], [6.0], [9.0]]), d, l), axis=0) < 0)
 
 
 # --- the GLSL terms against NumPy (float target) -----------------------------------------------------
@@ -93,17 +103,18 @@ def test_transmittance_profile_and_wrap(ctx):
     n = 600
     s = RNG.uniform(0.0, 12.0, n)
     d = RNG.uniform(0.2, 2.0, (n, 3))
+    l = RNG.uniform(0.3, 4.0, (n, 3))
     N = RNG.normal(size=(n, 3))
     N /= np.linalg.norm(N, axis=1, keepdims=True)
     L = RNG.normal(size=(n, 3))
     L /= np.linalg.norm(L, axis=1, keepdims=True)
-    gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmittance_profile(a.x, d.xyz), 0.0);",
-                    {"a": s[:, None], "d": d})
-    np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d), rtol=1e-4, atol=1e-7)
-    gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmitted_light(a.x, d.xyz, nn.xyz, ll.xyz), 0.0);",
-                    {"a": s[:, None], "d": d, "nn": N, "ll": L})
+    gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmittance_profile(a.x, d.xyz, m.xyz), 0.0);",
+                    {"a": s[:, None], "d": d, "m": l})
+    np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d, l), rtol=1e-4, atol=1e-7)
+    gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmitted_light(a.x, d.xyz, m.xyz, nn.xyz, ll.xyz), 0.0);",
+                    {"a": s[:, None], "d": d, "m": l, "nn": N, "ll": L})
     wrap = np.clip(0.3 - (N * L).sum(1), 0, 1)[:, None]
-    np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d) * wrap, rtol=1e-4, atol=1e-7)
+    np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d, l) * wrap, rtol=1e-4, atol=1e-7)
 
 
 # --- whole heads -----------------------------------------------------------------------------------------

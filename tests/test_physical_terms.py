@@ -1,5 +1,5 @@
 """The physically based skin terms (skin_specular_physical.glsl) on the GPU against NumPy, and the
-Kelemen lobe against the rough dielectric that dermis' path tracer uses (Walter et al. 2007)."""
+microfacet lobe against the rough dielectric that dermis' path tracer uses (Walter et al. 2007)."""
 
 from __future__ import annotations
 
@@ -29,12 +29,19 @@ def beckmann(NoH, m):
     return np.exp((c2 - 1.0) / (c2 * m2)) / (np.pi * m2 * c2 * c2)
 
 
-def kelemen(N, L, V, m, rho_s, f0=F0):
+def smith_g1_rational(c, m):
+    c = np.clip(c, 1e-4, 1.0)
+    a = c / (np.maximum(m, 1e-3) * np.sqrt(np.maximum(1 - c * c, 1e-8)))
+    return np.where(a >= 1.6, 1.0, (3.535 * a + 2.181 * a * a) / (1 + 2.276 * a + 2.577 * a * a))
+
+
+def microfacet(N, L, V, m, rho_s, f0=F0):
     NoL, NoV = (N * L).sum(-1), (N * V).sum(-1)
     h = L + V
     hh = (h * h).sum(-1)
     H = h / np.sqrt(np.maximum(hh, 1e-30))[..., None]
-    value = rho_s * beckmann((N * H).sum(-1), m) * schlick((H * V).sum(-1), f0) / np.maximum(hh, 1e-30) * NoL
+    G = smith_g1_rational(NoL, m) * smith_g1_rational(NoV, m)
+    value = rho_s * beckmann((N * H).sum(-1), m) * schlick((H * V).sum(-1), f0) * G / (4 * np.maximum(NoV, 1e-30))
     return np.where((NoL > 0) & (NoV > 0) & (hh >= 1e-8), value, 0.0)
 
 
@@ -67,12 +74,21 @@ def test_beckmann_projected_area_is_one():
         assert np.trapezoid(integrand, t) == pytest.approx(1.0, rel=2e-3)
 
 
-def test_specular_kelemen(ctx):
+def test_smith_g1_beckmann(ctx):
+    c, m = RNG.uniform(0.0, 1.0, 2000), RNG.uniform(0.1, 0.8, 2000)
+    gpu = eval_glsl(ctx, INCLUDE, "result = vec4(smith_g1_beckmann(a.x, a.y));", {"a": np.stack([c, m], 1)})
+    np.testing.assert_allclose(gpu[:, 0], smith_g1_rational(c, m), rtol=1e-4, atol=1e-6)
+    # Walter's fit of the exact form, within 0.35 % where it is not 1
+    inside = c > 0.02
+    np.testing.assert_allclose(smith_g1_rational(c, m)[inside], _smith_g1_beckmann(c, m)[inside], rtol=4e-3)
+
+
+def test_specular_microfacet(ctx):
     N, L, V = _directions(3000)
     m, rho = RNG.uniform(0.15, 0.6, 3000), RNG.uniform(0.5, 1.0, 3000)
-    body = "result = vec4(specular_kelemen(normalize(n.xyz), normalize(l.xyz), normalize(v.xyz), q.x, q.y, 0.028));"
+    body = "result = vec4(specular_microfacet(normalize(n.xyz), normalize(l.xyz), normalize(v.xyz), q.x, q.y, 0.028));"
     gpu = eval_glsl(ctx, INCLUDE, body, {"n": N, "l": L, "v": V, "q": np.stack([m, rho], 1)})
-    np.testing.assert_allclose(gpu[:, 0], kelemen(N, L, V, m, rho), rtol=2e-3, atol=1e-5)
+    np.testing.assert_allclose(gpu[:, 0], microfacet(N, L, V, m, rho), rtol=2e-3, atol=1e-5)
 
 
 def test_specular_dual_lobe(ctx):
@@ -81,7 +97,7 @@ def test_specular_dual_lobe(ctx):
     body = ("result = vec4(specular_dual_lobe(normalize(n.xyz), normalize(l.xyz), normalize(v.xyz), q.x, "
             "vec2(0.75, 1.3), q.y, 1.0, 0.028));")
     gpu = eval_glsl(ctx, INCLUDE, body, {"n": N, "l": L, "v": V, "q": np.stack([m, mix], 1)})
-    expected = mix * kelemen(N, L, V, m * 0.75, 1.0) + (1 - mix) * kelemen(N, L, V, m * 1.3, 1.0)
+    expected = mix * microfacet(N, L, V, m * 0.75, 1.0) + (1 - mix) * microfacet(N, L, V, m * 1.3, 1.0)
     np.testing.assert_allclose(gpu[:, 0], expected, rtol=2e-3, atol=1e-5)
 
 
@@ -119,11 +135,13 @@ def _smith_g1_beckmann(cos_v, m):
     return 2.0 / (1.0 + erf(a) + np.exp(-a * a) / (a * np.sqrt(np.pi)))
 
 
-@pytest.mark.parametrize("view_degrees", [0, 30, 60, 75])
-def test_kelemen_albedo_is_near_the_rough_dielectric(view_degrees):
-    """Directional albedo of the Kelemen lobe (rho_s = 1) against Walter et al. 2007's rough dielectric
-    reflection (Beckmann m = 0.3, Smith shadowing, exact Fresnel for eta 1.4), the path tracer's model:
-    within 25 % at 0-75 degrees (measured: -9, -17, -24, -5 %). Monte Carlo over cosine-weighted L."""
+@pytest.mark.parametrize("view_degrees", [0, 30, 60, 75, 85])
+def test_the_lobe_is_the_path_tracers_rough_dielectric(view_degrees):
+    """Directional albedo of the microfacet lobe (rho_s = 1) against Walter et al. 2007's rough dielectric
+    reflection (Beckmann m = 0.3, exact Smith shadowing), the path tracer's model: within 1 % with the same
+    Schlick Fresnel (Walter's rational G1 is all that differs), and within 15 % of it with the exact Fresnel
+    of eta 1.4 (measured: +0.1, -7, -14, -2, +5 % at 0-85 degrees: Schlick's, below the exact one between).
+    Kelemen's lobe, which this replaced, was 9-24 % below at 0-75 degrees. Monte Carlo over cosine-weighted L."""
     m = 0.3
     u = np.random.default_rng(0).random((200000, 2))
     ct = np.sqrt(u[:, 0])
@@ -132,9 +150,9 @@ def test_kelemen_albedo_is_near_the_rough_dielectric(view_degrees):
     t = np.radians(view_degrees)
     V = np.broadcast_to([np.sin(t), 0.0, np.cos(t)], L.shape)
     N = np.broadcast_to([0.0, 0.0, 1.0], L.shape)
-    ours = np.pi * (kelemen(N, L, V, m, 1.0) / L[:, 2]).mean()
+    ours = np.pi * (microfacet(N, L, V, m, 1.0) / L[:, 2]).mean()
     H = _unit(L + V)
-    walter = (beckmann(H[:, 2], m) * _fresnel_dielectric((H * V).sum(1)) * _smith_g1_beckmann(L[:, 2], m)
-              * _smith_g1_beckmann(np.cos(t), m) / (4 * L[:, 2] * np.cos(t)))
-    theirs = np.pi * walter.mean()
-    assert ours == pytest.approx(theirs, rel=0.25)
+    walter = (beckmann(H[:, 2], m) * _smith_g1_beckmann(L[:, 2], m) * _smith_g1_beckmann(np.cos(t), m)
+              / (4 * L[:, 2] * np.cos(t)))
+    assert ours == pytest.approx(np.pi * (walter * schlick((H * V).sum(1))).mean(), rel=0.01)
+    assert ours == pytest.approx(np.pi * (walter * _fresnel_dielectric((H * V).sum(1))).mean(), rel=0.15)

@@ -196,6 +196,22 @@ def test_smoke_path_trace_sees_the_real_time_scene(ctx, tmp_path):
     assert luminance[:, 16:].sum() > 3.0 * luminance[:, :16].sum()  # the side light is on the right
 
 
+def test_the_comparison_reads_the_medium_from_the_references_header():
+    """The real-time side takes the medium the reference was traced in from its header: coefficients per
+    millimetre (a map's own medium), or a header of before they were recorded (per scene unit), or a name."""
+    from dermis.optics.medium import SKIN1, SKIN2
+    from dermis.optics.skin_albedo import medium_for_albedo
+
+    medium = medium_for_albedo([0.6, 0.4, 0.3], SKIN1)
+    meta = {"medium": medium.name, "sigma_s_prime_per_mm": medium.sigma_s_prime_per_mm.tolist(),
+            "sigma_a_per_mm": medium.sigma_a_per_mm.tolist(), "eta": medium.eta}
+    np.testing.assert_allclose(cmp.reference_medium_of(meta).realtime_albedo, [0.6, 0.4, 0.3], rtol=1e-6)
+    s, a = SKIN2.per_scene_unit(1.0)
+    old = {"medium": "skin2", "units_per_meter": 1.0, "anisotropy": 0.5, "sigma_s_per_unit": (s / 0.5).tolist(),
+           "sigma_a_per_unit": a.tolist()}
+    assert cmp.reference_medium_of(old) is SKIN2 and cmp.reference_medium_of({}) is SKIN1
+
+
 # --- the stored references -----------------------------------------------------------------------------
 STORED = [n for n in scenes.available_names() if cmp.stored_reference_path(n).exists()]
 

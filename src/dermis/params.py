@@ -167,7 +167,7 @@ PARAMETERS: tuple[Parameter, ...] = (
         Parameter("spec_roughness", 0.3, 0.05, 1.0, "",
                   "Beckmann slope roughness of the skin's oily boundary (d'Eon 2007: 0.3; the path tracer's too)"),
         Parameter("spec_strength", 1.0, 0.0, 4.0, "",
-                  "rho_s of the Kelemen lobe: 1 = the rough dielectric exactly, times the oiliness map / its neutral 0.25"),
+                  "rho_s of the microfacet lobe: 1 = the rough dielectric exactly, times the oiliness map / its neutral 0.25"),
         Parameter("boundary_f0", 0.028, 0.0, 0.1, "", "Fresnel reflectance at normal incidence: 0.028 is eta 1.4, skin's"),
         Parameter("lobe_mix", 0.85, 0.0, 1.0, "", "weight of the sharper of the two specular lobes (Unreal's skin: 0.85)"),
         Parameter("lobe_roughness_0", 0.75, 0.1, 2.0, "", "the sharper lobe's roughness, times spec_roughness (Unreal: 0.75)"),
@@ -226,8 +226,8 @@ TECHNIQUES: tuple[Technique, ...] = (
                   "perspiration and silhouettes stay at full rate [Kopf et al. 2007] (visibility buffer)"),
     ),
     *_in("physical",
-        Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Kelemen/Beckmann lobes "
-                  "with Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
+        Technique("specular-physical", False, "the boundary's specular instead of Blinn-Phong: dual Beckmann lobes "
+                  "with Smith shadowing and Schlick Fresnel, and split-sum environment reflections [d'Eon 2007, Karis 2013]", ("specular",)),
         Technique("fresnel-diffuse", False, "the diffuse receives only what the boundary transmits, in and out (Fresnel)"),
         Technique("skin-albedo", False, "the colour map as the skin's multiple-scattering albedo: each texel's profile "
                   "length from its albedo and the mean free path (d = l / s(A), Christensen & Burley 2015); off: one "

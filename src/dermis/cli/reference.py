@@ -56,7 +56,7 @@ def reference(
     preset: Annotated[Optional[str], typer.Option("--preset", help="light situation instead of the scene's: three-point | outdoor | front | backlit")] = None,
     view: Annotated[Optional[str], typer.Option("--view", help="front | left | right | back")] = None,
     environment: Annotated[Optional[str], typer.Option("--environment", help="light besides the lamps: none (black) or studio (the real-time environment); default: none for canonical scenes, else studio")] = None,
-    medium: Annotated[str, typer.Option("--medium", help="skin coefficients of Jensen et al. 2001: skin1 | skin2")] = "skin1",
+    medium: Annotated[Optional[str], typer.Option("--medium", help="the measured skin (Jensen et al. 2001: skin1 | skin2) whose sigma_t' the medium takes; its albedo comes from the colour map. Default: the scene's [skin]")] = None,
     roughness: Annotated[float, typer.Option("--roughness", help="Beckmann roughness of the skin's surface")] = 0.3,
     anisotropy: Annotated[float, typer.Option("--anisotropy", help="Henyey-Greenstein g (sigma_s = sigma_s'/(1-g)); 0: isotropic")] = 0.0,
     seed: Annotated[int, typer.Option("--seed", help="random seed; the same seed gives the same image")] = 0,
@@ -71,7 +71,7 @@ def reference(
             raise DermisError(f"{out_path}: a reference is linear light: give an .exr file name")
         if not out_path.parent.exists():
             raise DermisError(f"{out_path}: the folder {out_path.parent} does not exist; create it first")
-        skin = skin_medium(medium)
+        skin = skin_medium(medium) if medium is not None else None
         if environment is not None:
             check_environment(environment)
         if not 0.0 < roughness <= 1.0:

@@ -1,19 +1,20 @@
 """The skin's albedo from a colour map, as the physical look and the path-traced reference take it.
 
 The physical look takes the colour map in linear light (:func:`linear_rgb`) as the skin's albedo itself
-(skin_albedo.glsl). The stored references still scatter as a measured medium (:mod:`.medium`, skin1)
-whose total diffuse reflectance Rd the colour map modulates: m is the map divided per channel by its
-99th percentile and clipped to 1, the path tracer filters light by sqrt(m) at each crossing of the
-boundary (reference.mitsuba_scene), and the compare harness hands the real-time side Rd x m
-(:func:`realtime_albedo_map`). :func:`medium_for_albedo` inverts an albedo to a medium, for references
-that scatter as the map says (not used by them yet).
+(skin_albedo.glsl). A path tracer needs a medium instead: :func:`reference_medium` inverts the map's 99th
+percentile per channel to the medium whose total diffuse reflectance Rd it is (at the scene's measured
+skin's sigma_t', so light travels as far in it), and the rest of the map's variation is a filter in the
+boundary: m = the map / that percentile, clipped to 1 (:func:`albedo_modulation`), sqrt(m) at each
+crossing (reference.mitsuba_scene). The skin the path tracer sees then reflects Rd x m = the map (up to
+its brightest percent) under uniform light; the compare harness hands the real-time side exactly that
+(:func:`realtime_albedo_map`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .medium import SkinMedium
+from .medium import MEDIA, SkinMedium
 
 MODULATION_PERCENTILE = 99.0
 
@@ -102,3 +103,29 @@ def medium_for_albedo(rd, like: SkinMedium) -> SkinMedium:
     return SkinMedium(f"{like.name} at Rd {', '.join(f'{v:.3f}' for v in np.asarray(rd, np.float64))}",
                       tuple(float(v) for v in alpha * sigma_t), tuple(float(v) for v in (1.0 - alpha) * sigma_t),
                       like.eta, source=f"inverted from an albedo, sigma_t' of {like.name}")
+
+
+def reference_medium(color_map, like: SkinMedium) -> SkinMedium:
+    """The homogeneous medium a path tracer fills a scene of this colour map with: ``like``'s sigma_t' and the
+    reduced albedo whose Rd is the map's 99th percentile per channel in linear light (the brightest skin of
+    the map; :func:`albedo_modulation` filters the rest down to the map). ``like`` itself where the scene
+    has no colour map, or where the map's percentile is ``like``'s own Rd (a uniform map of it: the sphere's).
+    A map brighter than a medium reflects (white) is taken at the brightest one, 0.1 % below it."""
+    if color_map is None:
+        return like
+    target = 1.0 / pigment_scale(color_map)
+    if np.allclose(target, like.realtime_albedo, rtol=1e-5, atol=1e-6):
+        return like
+    from .reflectance import transport_rd
+
+    top = float(transport_rd(0.9999, like.eta))
+    return medium_for_albedo(np.clip(target, 1e-4, top * 0.999), like)
+
+
+def measured_like(medium: SkinMedium) -> SkinMedium | None:
+    """The measured skin (optics.medium.MEDIA) ``medium`` is, or has the reduced extinction sigma_t' of (a
+    medium :func:`medium_for_albedo` made from it); None for other coefficients."""
+    for base in MEDIA.values():
+        if base == medium or (base.eta == medium.eta and np.allclose(base.sigma_t_prime, medium.sigma_t_prime, rtol=1e-9)):
+            return base
+    return None

@@ -1,15 +1,24 @@
 """Transmittance through thin skin [Jimenez, Whelan, Sundstedt & Gutierrez 2010], from the skin's profile.
 
-Light entering the far side of an ear at a point and leaving the near side at depth s comes out spread
-over the exit plane as the diffusion profile at 3D distance sqrt(s^2 + r^2). Integrated over that plane,
-Christensen & Burley's normalized diffusion [2015] gives, with u = sqrt(s^2 + r^2),
+Light that enters the far side of an ear and crosses s mm of skin leaves the near side in two parts.
+What never scattered goes on along the light's own line (through thin skin most of it: 46 % of red
+through 1 mm of skin1), unseen from anywhere else. What scattered is seen from every side:
 
-    T(s) = int_0^inf R(sqrt(s^2 + r^2)) 2 pi r dr = int_s^inf R(u) 2 pi u du = A (1 - F(s))
-         = A (e^(-s/d) / 4 + 3 e^(-s/(3 d)) / 4),
+    T(s) = P e^(-s / 3d) (1 - e^(-s / S)),   S = k mean(l),
 
-the profile's energy beyond radius s (F its CDF): Jimenez et al.'s T(s) of a sum of Gaussians has the
-same meaning. The shader takes T / A (the albedo map multiplies it) with d per channel from the medium
-(:func:`skin_shape_length_mm`).
+d the profile's shape length per channel (:func:`skin_shape_length_mm`; d = l / s(A) per texel in the
+physical look): 3d is the slow exponential of Christensen & Burley's normalized diffusion [2015], which
+decays as the diffusion length does (3d = 3.87, 1.53, 0.71 mm for skin1 against 1 / sigma_tr = 3.69,
+1.37, 0.68); 1 - e^(-s/S) the share that scattered on the way, over a length S of the order of the
+mean free path l. P = :data:`TRANSMITTANCE_EXIT` and k = :data:`SCATTER_LENGTH_FIT` are fitted, in log,
+to the scattered light of the Monte-Carlo walk (optics.random_walk: its transmittance less the
+unscattered (1 - F0)^2 e^(-s sigma_t')) through slabs of skin1, skin2 and four media of albedo
+0.06-0.74 at 0.3-3 mm: the walk is within 0.56-1.62x of T (23 % RMS, tests/test_physical_skin.py).
+
+T is not reduced to the albedo (the albedo is in d). Jimenez et al.'s form, the profile's energy beyond
+radius s, A (e^(-s/d) / 4 + 3 e^(-s/(3d)) / 4), takes the reflectance of a semi-infinite medium for what
+a slab lets through: against the same walk it gave 0.42, 0.16 and 0.04-0.07 (R, G, B) of the light
+through skin1, an ear too dark and too red.
 """
 
 from __future__ import annotations
@@ -18,12 +27,17 @@ from functools import lru_cache
 
 import numpy as np
 
+# fitted to the walk's scattered light through slabs (module docstring)
+TRANSMITTANCE_EXIT = 0.815  # P: the share through both boundaries
+SCATTER_LENGTH_FIT = 1.026  # k: S = k mean(l), the length over which the light scatters on its way
 
-def transmittance(s_mm, d_mm) -> np.ndarray:
-    """T(s) / A = e^(-s/d) / 4 + 3 e^(-s/(3 d)) / 4 [Christensen & Burley 2015, integrated as Jimenez 2010]."""
+
+def transmittance(s_mm, d_mm, mean_free_path_mm) -> np.ndarray:
+    """T(s) per channel: the scattered light that crosses s mm of skin (module docstring). ``d_mm`` (..., 3),
+    ``mean_free_path_mm`` (..., 3): the skin's l, whose mean sets the scattering length."""
     s = np.asarray(s_mm, np.float64)
-    d = np.asarray(d_mm, np.float64)
-    return 0.25 * np.exp(-s / d) + 0.75 * np.exp(-s / (3.0 * d))
+    scatter = SCATTER_LENGTH_FIT * np.mean(np.asarray(mean_free_path_mm, np.float64), axis=-1, keepdims=True)
+    return TRANSMITTANCE_EXIT * np.exp(-s / (3.0 * np.asarray(d_mm, np.float64))) * (1.0 - np.exp(-s / scatter))
 
 
 @lru_cache(maxsize=16)
@@ -33,14 +47,20 @@ def skin_shape_length_mm(medium) -> np.ndarray:
 
     For Jensen's skin1 and skin2 it is d fitted to the stored Monte-Carlo walk of those coefficients
     (optics.profile_fit.fit_burley_d_mm: 8-11 % profile error, where Burley's own fit of d from the albedo,
-    made for a boundary without refraction, is about 1.8x too narrow at eta 1.4 and 22-43 % off); for
-    other coefficients, Burley's fit for light through a diffuse surface.
+    made for a boundary without refraction, is about 1.8x too narrow at eta 1.4 and 22-43 % off); for a
+    medium of one of their sigma_t' at another albedo (a reference made from a colour map), that skin's
+    mean free path over s(A), as the physical look shades it; for other coefficients, Burley's fit for
+    light through a diffuse surface.
     """
-    from .burley import shape_length_mm
+    from .burley import shape_length_mm, shape_searchlight
     from .medium import MEDIA
+    from .skin_albedo import measured_like
 
     albedo = np.asarray(medium.realtime_albedo, np.float64)
-    if MEDIA.get(medium.name) == medium:
+    base = measured_like(medium)
+    if base is not None and MEDIA.get(medium.name) != medium:
+        d = mean_free_path_mm(base) / shape_searchlight(albedo)
+    elif base is not None:
         from .profile_fit import fit_burley_d_mm
         from .random_walk import stored_walk
 

@@ -4,12 +4,12 @@ Every mode renders the scene the reference was traced from under the same condit
 camera and lights (the reference records both; ``mitsuba_scene.frame_setup`` is also the
 renderer's), exposure 0, a black background, and the same light besides the lamps (the
 reference's ``environment``: ``none`` gives the renderer a black environment cube and no flat
-ambient, ``studio`` the renderer's own environment). The diffuse albedo is the skin's total
-diffuse reflectance Rd(alpha') from the model that matches a Monte-Carlo walk of the medium (the
-transport equation solved, SkinMedium.realtime_albedo; the classical dipole overstated green and
-blue) times the colour map's modulation m(uv), the same m the path tracer filters its boundary
-with; the scene's saturated colour map (Eq. 1) is dropped so ``backscatter`` derives it from that
-albedo.
+ambient, ``studio`` the renderer's own environment). The diffuse albedo is the total diffuse
+reflectance Rd(alpha') of the reference's medium (recorded in its header; the transport equation
+solved, SkinMedium.realtime_albedo, which matches a Monte-Carlo walk) times the colour map's
+modulation m(uv), the same m the path tracer filters its boundary with: the colour map itself, up to
+its brightest percent, since the medium is inverted from the map (optics.skin_albedo.reference_medium).
+The scene's saturated colour map (Eq. 1) is dropped so ``backscatter`` derives it from that albedo.
 
 Per mode: FLIP (HDR-FLIP of the linear images, NVIDIA's ``flip-evaluator``, averaged over the
 pixels the reference covers), the relative L1 error in linear light (sum |a - b| / sum |b| over
@@ -66,7 +66,7 @@ MODES: tuple[Mode, ...] = (
     Mode("texture-space", "the defaults, lit and blurred in texture space (section 6)", {}, base="defaults",
          pipeline="texture-space"),
     # the skin's own optics (params.SHADINGS["physical"]), term by term on Lambert with shadows, then whole
-    Mode("lambert+fresnel-specular", "Lambert, shadows, the boundary's Kelemen/Beckmann specular and its Fresnel "
+    Mode("lambert+fresnel-specular", "Lambert, shadows, the boundary's Beckmann/Smith specular and its Fresnel "
          "transmittance", {"shadows": True, "specular-physical": True, "fresnel-diffuse": True}),
     Mode("pre-integrated", "that, with the pre-integrated skin diffuse from the profile",
          {"shadows": True, "specular-physical": True, "fresnel-diffuse": True, "pre-integrated": True}),
@@ -236,11 +236,21 @@ def black_environment():
     return cubes_from_radiance(np.zeros((6, 8, 8, 3), np.float32), irradiance_size=8, source="black")
 
 
-def realtime_scene(scene, medium=DEFAULT_SKIN, environment: str = "none", given=None):
+def boundary_conditions(roughness: float | None) -> dict:
+    """The physical specular as the path tracer's boundary: one lobe at its Beckmann roughness (the dual
+    lobe's sharper lobe puts about 1.6x the light into a back-lit rim; docs/accuracy.md). Nothing where the
+    reference does not record its roughness."""
+    if roughness is None:
+        return {}
+    return {"spec_roughness": float(roughness), "lobe_mix": 1.0, "lobe_roughness_0": 1.0}
+
+
+def realtime_scene(scene, medium=DEFAULT_SKIN, environment: str = "none", given=None, roughness: float | None = None):
     """The scene as the real-time renderer gets it for the comparison (a copy; ``scene`` is untouched).
 
     The comparison's conditions (exposure 0, a black background, no flat ambient where the reference
-    has no environment) join the scene's own values; ``given`` (a dermis.settings.RenderSettings, the
+    has no environment, the specular as the reference's boundary of ``roughness``: boundary_conditions)
+    join the scene's own values; ``given`` (a dermis.settings.RenderSettings, the
     viewer's flags) layers over them as over any scene. Without it, the scene's parameters are kept
     as they stand and only the conditions set.
     """
@@ -251,7 +261,8 @@ def realtime_scene(scene, medium=DEFAULT_SKIN, environment: str = "none", given=
     maps = dict(scene.maps)
     maps["color"] = realtime_albedo_map(scene.maps.get("color"), medium)
     maps.pop("color-saturated", None)
-    conditions = {"background": (0.0, 0.0, 0.0), "exposure": 0.0, **({"ambient": 0.0} if environment == "none" else {})}
+    conditions = {"background": (0.0, 0.0, 0.0), "exposure": 0.0, **({"ambient": 0.0} if environment == "none" else {}),
+                  **boundary_conditions(roughness)}
     settings = replace(scene.settings, params={**scene.settings.params, **conditions})
     if given is not None:
         params = layered_params(settings, given)
@@ -262,12 +273,35 @@ def realtime_scene(scene, medium=DEFAULT_SKIN, environment: str = "none", given=
     return replace(scene, maps=maps, params=params, settings=settings)
 
 
+def reference_medium_of(meta: dict):
+    """The medium a reference was traced in, from the coefficients its header records (per millimetre; a
+    reference made before they were recorded: from its per-scene-unit ones); the measured skin of that name
+    where they are its own. Headers with neither name the medium only (skin1 where they name none)."""
+    from ..optics.medium import SkinMedium
+
+    name = meta.get("medium", DEFAULT_SKIN.name)
+    if "sigma_s_prime_per_mm" in meta:
+        sigma_s, sigma_a = (np.asarray(meta[k], np.float64) for k in ("sigma_s_prime_per_mm", "sigma_a_per_mm"))
+    elif "sigma_s_per_unit" in meta and meta.get("units_per_meter"):
+        mm_per_unit = 1000.0 / float(meta["units_per_meter"])
+        sigma_s = np.asarray(meta["sigma_s_per_unit"], np.float64) * (1.0 - float(meta.get("anisotropy") or 0.0)) / mm_per_unit
+        sigma_a = np.asarray(meta["sigma_a_per_unit"], np.float64) / mm_per_unit
+    else:
+        return MEDIA.get(name, DEFAULT_SKIN)
+    known = MEDIA.get(name)
+    if known is not None and np.allclose(known.sigma_s_prime_per_mm, sigma_s, rtol=1e-6) \
+            and np.allclose(known.sigma_a_per_mm, sigma_a, rtol=1e-6):
+        return known
+    return SkinMedium(str(name), tuple(float(v) for v in sigma_s), tuple(float(v) for v in sigma_a),
+                      float(meta.get("eta", DEFAULT_SKIN.eta)), source=str(meta.get("medium_source", "a reference's header")))
+
+
 def realtime_side(scene, meta: dict, given=None):
     """(scene, environment, medium) of the real-time side against a reference made with ``meta``: the
     scene as :func:`realtime_scene` gives it, and a black environment where the reference has none."""
-    medium = MEDIA.get(meta.get("medium", DEFAULT_SKIN.name), DEFAULT_SKIN)
+    medium = reference_medium_of(meta)
     environment = meta.get("environment", "none")
-    return (realtime_scene(scene, medium, environment, given),
+    return (realtime_scene(scene, medium, environment, given, meta.get("roughness")),
             black_environment() if environment == "none" else None, medium)
 
 

@@ -59,7 +59,7 @@ def blade() -> tuple[np.ndarray, np.ndarray]:
 
 
 def edge_scene():
-    """The scene (metres), with the plate's uniform white colour map and the blade as an occluder."""
+    """The scene (metres), with the plate's uniform colour map of skin1's albedo and the blade as an occluder."""
     from dataclasses import replace
 
     scene = simple_scene(plate_mesh(), "canonical edge plate", thin=False)

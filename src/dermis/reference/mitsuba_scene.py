@@ -4,16 +4,18 @@ subsurface scattering, path traced into a reference image.
 What the path tracer sees:
 
 * **Skin**: a rough dielectric boundary (Beckmann, ``roughness`` = 0.3, eta = 1.4 outside-in)
-  around a homogeneous medium of the skin's scattering coefficients (dermis.optics.medium), isotropic
-  phase, sigma_s = sigma_s' (similarity), in the scene's units (``scene.units_per_meter``).
-  The mesh is closed for the volume (:func:`close_mesh`): open boundaries (a head's cut neck or
-  bust) are capped, and shells that overlap (the default head's ears sink into the head) lose the
-  triangles buried inside one another, so the medium is one connected volume.
-* **Colour map**: a pigment filter in the boundary. The boundary's transmission is multiplied
-  by sqrt(m(uv)) (Mitsuba's ``specular_transmittance``), so light that enters and leaves through
-  skin of modulation m is filtered by m, as the real-time side multiplies Rd by m
-  (optics.skin_albedo.albedo_modulation gives m: the colour map in linear light, normalised per channel
-  by its 99th percentile, clipped to 1; 1 where a scene has no colour map).
+  around a homogeneous medium, isotropic phase, sigma_s = sigma_s' (similarity), in the scene's units
+  (``scene.units_per_meter``). The medium scatters as the colour map says
+  (optics.skin_albedo.reference_medium): the scene's measured skin's sigma_t' (``scene.skin``, skin1
+  unless its file says), with the reduced albedo whose total diffuse reflectance Rd is the map's 99th
+  percentile in linear light. The mesh is closed for the volume (:func:`close_mesh`): open boundaries
+  (a head's cut neck or bust) are capped, and shells that overlap (the default head's ears sink into
+  the head) lose the triangles buried inside one another, so the medium is one connected volume.
+* **Colour map**: the rest of its variation, as a pigment filter in the boundary. The boundary's
+  transmission is multiplied by sqrt(m(uv)) (Mitsuba's ``specular_transmittance``), m the map over
+  that percentile, clipped to 1 (optics.skin_albedo.albedo_modulation), so light that enters and
+  leaves through skin of modulation m is filtered by m: the skin reflects Rd x m, the map itself, as
+  the physical look takes it (the compare harness hands the real-time side Rd x m).
 * **Camera**: exactly the real-time one, ``frame_box`` of the mesh's bounds (what
   ``Renderer(scene, size).camera()`` returns): position, target, up, vertical fov.
 * **Lights**: ``frame_lights`` resolves camera-space rigs to world space. A directional light's
@@ -40,8 +42,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DermisError
-from ..optics.medium import DEFAULT_SKIN, SkinMedium
-from ..optics.skin_albedo import albedo_modulation
+from ..optics.medium import SkinMedium
+from ..optics.skin_albedo import albedo_modulation, reference_medium
 
 DEFAULT_VARIANT = "scalar_rgb"
 DEFAULT_ROUGHNESS = 0.3  # Beckmann slope roughness of the skin's surface [Weyrich et al. 2006: 0.3-0.45]
@@ -283,10 +285,13 @@ def _skin_bsdf(mi, eta: float, roughness: float, transmittance):
     return mi.load_dict(spec)
 
 
-def build_mitsuba_scene(scene, size, *, medium: SkinMedium = DEFAULT_SKIN, environment: str = "none",
+def build_mitsuba_scene(scene, size, *, medium: SkinMedium | None = None, environment: str = "none",
                         roughness: float = DEFAULT_ROUGHNESS, anisotropy: float = 0.0, spp: int = 256,
                         max_depth: int = -1):
     """The Mitsuba scene of a dermis scene, and a dict describing what went into it.
+
+    ``medium``: the measured skin whose sigma_t' the medium takes (default the scene's own, ``scene.skin``);
+    its albedo comes from the colour map (optics.skin_albedo.reference_medium).
 
     ``anisotropy`` g > 0 scatters forward (Henyey-Greenstein) with sigma_s = sigma_s' / (1 - g),
     the same reduced coefficient; the default g = 0 (isotropic, sigma_s = sigma_s') is the
@@ -301,6 +306,7 @@ def build_mitsuba_scene(scene, size, *, medium: SkinMedium = DEFAULT_SKIN, envir
     camera, lights = frame_setup(scene, (w, h))
     distance = float(np.linalg.norm(camera.position - camera.target))
     closed = close_mesh(scene.mesh)
+    medium = reference_medium(scene.maps.get("color"), medium or scene.skin)
 
     sigma_s, sigma_a = medium.per_scene_unit(scene.units_per_meter)
     sigma_s = sigma_s / (1.0 - anisotropy)
@@ -310,7 +316,7 @@ def build_mitsuba_scene(scene, size, *, medium: SkinMedium = DEFAULT_SKIN, envir
                              "sigma_t": _rgb(sigma_t / sigma_t.max()), "scale": float(sigma_t.max()),
                              "phase": {"type": "hg", "g": float(anisotropy)} if anisotropy else {"type": "isotropic"}})
     modulation = albedo_modulation(scene.maps.get("color"))
-    if modulation.size > 3 and float(modulation.min()) < 1.0:
+    if modulation.size > 3 and float(modulation.min()) < 1.0 - 1e-6:  # not a uniform 1 (up to float32)
         transmittance = {"type": "bitmap", "bitmap": mi.Bitmap(np.sqrt(modulation).astype(np.float32)),
                          "raw": True, "filter_type": "bilinear", "wrap_mode": "repeat"}
     else:
@@ -350,7 +356,8 @@ def build_mitsuba_scene(scene, size, *, medium: SkinMedium = DEFAULT_SKIN, envir
                    "fov_y": float(camera.fov_y)},
         "lights": [{"type": "point" if l.is_point else "directional", "vector": np.asarray(l.vector).tolist(),
                     "radiance": np.asarray(l.radiance).tolist()} for l in lights],
-        "medium": medium.name, "eta": medium.eta, "roughness": float(roughness), "anisotropy": float(anisotropy),
+        "medium": medium.name, "medium_source": medium.source, "sigma_s_prime_per_mm": medium.sigma_s_prime_per_mm.tolist(),
+        "sigma_a_per_mm": medium.sigma_a_per_mm.tolist(), "eta": medium.eta, "roughness": float(roughness), "anisotropy": float(anisotropy),
         "environment": environment,
         "units_per_meter": float(scene.units_per_meter), "sigma_s_per_unit": sigma_s.tolist(),
         "sigma_a_per_unit": sigma_a.tolist(), "mesh_notes": closed.notes, "colour_map": transmittance is not None,
@@ -379,7 +386,7 @@ class ReferenceRender:
     first_half: np.ndarray | None = None  # (H, W, 3): the first meta["spp_first"] samples alone
 
 
-def render_reference(scene, size=(64, 64), spp: int = 1024, *, medium: SkinMedium = DEFAULT_SKIN, environment: str = "none",
+def render_reference(scene, size=(64, 64), spp: int = 1024, *, medium: SkinMedium | None = None, environment: str = "none",
                      roughness: float = DEFAULT_ROUGHNESS, anisotropy: float = 0.0, seed: int = 0,
                      name: str | None = None) -> ReferenceRender:
     """Path-trace ``scene``: two independent halves of ``spp`` each, averaged; their difference

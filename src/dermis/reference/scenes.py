@@ -16,8 +16,8 @@ little in front (76 degrees from the view), ``back`` from behind, to the right a
 degrees from the view: a crescent of the ball and the head's right cheek and ear catch it). The environment is black (no light
 other than the one lamp), on both the path-traced and the real-time side: see docs/accuracy.md.
 
-The sphere and the slab carry a uniform white colour map (the skin colour then comes from the
-scattering coefficients alone); the slab, every part of which is as thin as an ear, also ear and
+The sphere and the slab carry a uniform colour map of skin1's own albedo (the path tracer's medium is
+then skin1 itself); the slab, every part of which is as thin as an ear, also ear and
 nose masks of 1 for Eq. 3-4's translucency (the sphere has none: a 6 cm ball is not thin); the
 heads keep their own maps.
 """
@@ -43,8 +43,14 @@ LPS_SCENE_FILE = REPO_ROOT / "examples" / "lee-perry-smith.toml"
 # the head's centre is 1.9 mm of the default head where it was 3.9, 2.7 mm of the scan where it was 5.4
 # (their busts fill the frame); the edge scene is where a millimetre is several pixels
 HEAD_SIZE = (192, 192)
+# The scan's medium, inverted from its bright map (albedo 0.74, 0.43, 0.36 at the 99th percentile), absorbs
+# little: its paths are about 4x as long as skin1's, so 2048 samples (was 4096) take as long as before and
+# leave about 1.4x the noise; the noise-free rel. RMSE* is unbiased whatever the count
+LPS_SPP = 2048
 HEAD_WHY = ("192x192 (was 96x96, the same samples per pixel): a pixel 1.9 mm of the default head (3.9 before), "
-            "2.7 mm of the scan (5.4), so the diffusion passes' few millimetres begin to show")
+            "2.7 mm of the scan (5.4), so the diffusion passes' few millimetres begin to show; the medium inverted "
+            "from the colour map's albedo (optics.skin_albedo.reference_medium: skin1's sigma_t' at the Rd of the map's "
+            "99th percentile; was skin1's own Rd x the map over that percentile), so the skin is the scanned person's colour")
 
 
 def _unit(v) -> tuple[float, float, float]:
@@ -135,7 +141,8 @@ def build(name: str) -> CanonicalScene:
     else:
         if not lps_available():
             raise DermisError(f"{LPS_SCENE_FILE}: the real head scan (../shared/assets/lee-perry-smith) is not here")
-        scene, size, spp = load_scene(LPS_SCENE_FILE), HEAD_SIZE, 4096
+        scene, size, spp = load_scene(LPS_SCENE_FILE), HEAD_SIZE, LPS_SPP
     scene = replace(scene, lights=LIGHT_RIGS[lighting], source=f"{name} ({scene.source})")
-    why = HEAD_WHY if shape in ("head", "lee-perry-smith") else ""
+    why = {"head": HEAD_WHY, "lee-perry-smith": f"{HEAD_WHY}; {LPS_SPP} spp (was 4096): the map's medium absorbs little, "
+           "its paths are about 4x as long"}.get(shape, "")
     return CanonicalScene(name, shape, lighting, scene, "none", size, spp, why=why)

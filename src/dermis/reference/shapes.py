@@ -1,5 +1,6 @@
 """The canonical scenes' shapes, built in code: a ball and a wedge-shaped plate of skin, and the plain scene
-around a shape (a uniform white colour map; for thin shapes, ear and nose masks of 1)."""
+around a shape (a uniform colour map of the measured skin's own albedo, so the path tracer's medium is
+that skin itself; for thin shapes, ear and nose masks of 1)."""
 
 from __future__ import annotations
 
@@ -80,17 +81,20 @@ def slab_mesh(size: float = SLAB_SIZE_M, thickness=SLAB_THICKNESS_M, height: flo
     return _mesh(positions, normals, uvs, tris, "skin slab")
 
 
-def _uniform_map(kind: str, value: float, channels: int) -> MapImage:
-    data = np.full((4, 4, channels), value, np.float32)
-    return MapImage(kind, data, "linear", f"uniform {value:g}")
+def _uniform_map(kind: str, value, channels: int, source: str | None = None) -> MapImage:
+    data = np.ascontiguousarray(np.broadcast_to(np.asarray(value, np.float32), (4, 4, channels)))
+    return MapImage(kind, data, "linear", source or f"uniform {value:g}")
 
 
 def simple_scene(mesh: Mesh, label: str, thin: bool):
+    from ..optics.medium import DEFAULT_SKIN
     from ..params import Params
     from ..scene.camera import CameraSpec
     from ..scene.scene import Scene
 
-    maps = {"color": _uniform_map("color", 1.0, 3)}
+    albedo = DEFAULT_SKIN.realtime_albedo
+    maps = {"color": _uniform_map("color", albedo, 3, f"uniform: {DEFAULT_SKIN.name}'s albedo "
+                                                      f"{', '.join(f'{v:.3f}' for v in albedo)}")}
     if thin:  # Eq. 3-4 glow wherever the masks say; the whole slab is as thin as an ear
         maps["ear-mask"] = _uniform_map("ear-mask", 1.0, 1)
         maps["nose-mask"] = _uniform_map("nose-mask", 1.0, 1)

@@ -11,6 +11,7 @@ from functools import lru_cache
 
 from ..optics.pre_integrated import MAX_CURVATURE_IN_D, MAX_CURVATURE_PER_MM
 from ..optics.shadow_penumbra import PENUMBRA_MM_RANGE
+from ..optics.transmittance import SCATTER_LENGTH_FIT, TRANSMITTANCE_EXIT
 from ..params import LAYERS
 from . import uniforms
 from .frame_block import FRAME, glsl_defines
@@ -26,6 +27,8 @@ def layer_defines() -> str:
 def prelude() -> str:
     constants = (f"#define MAX_CURVATURE_PER_MM {MAX_CURVATURE_PER_MM:.6f}\n"
                  f"#define MAX_CURVATURE_IN_D {MAX_CURVATURE_IN_D:.6f}\n"
-                 f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})")
+                 f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})\n"
+                 f"#define TRANSMITTANCE_EXIT {TRANSMITTANCE_EXIT:.6f}\n"
+                 f"#define SCATTER_LENGTH_FIT {SCATTER_LENGTH_FIT:.6f}")
     return "\n".join((glsl_defines(), uniforms.glsl_declaration(), FRAME.glsl(), glsl_declarations(),
                       layer_defines(), constants))

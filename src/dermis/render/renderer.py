@@ -267,8 +267,9 @@ class Renderer:
         self._shadow_atlas.compare_func = "<="  # a sampler2DShadow: hardware comparison, bilinear PCF
         self._shadow_atlas.repeat_x = self._shadow_atlas.repeat_y = False
         self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
+        # bilinear: the thickness through an ear follows the surface instead of steps a shadow texel wide
         self._shadow_depth_sampler = self.ctx.sampler(repeat_x=False, repeat_y=False, compare_func="",
-                                                      filter=(self.ctx.NEAREST, self.ctx.NEAREST))
+                                                      filter=(self.ctx.LINEAR, self.ctx.LINEAR))
         self._params_ubo = self.ctx.buffer(reserve=SKIN_PARAMS.size)
         self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._shadows_key = None  # the frame key the shadow atlas was drawn for

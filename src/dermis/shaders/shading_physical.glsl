@@ -46,7 +46,7 @@ void physical_light(SkinPixel p, SkinLight l, inout SkinLobes lobes) {
                                                              p.spec_strength, u_boundary_f0);
 #endif
 #ifdef TECH_TRANSMITTANCE
-    lobes.transmitted = l.E * transmitted_light(l.thickness_mm, p.shape_mm, p.N, l.L);
+    lobes.transmitted = l.E * transmitted_light(l.thickness_mm, p.shape_mm, u_mean_free_path_mm, p.N, l.L);
 #endif
 }
 
@@ -73,6 +73,7 @@ void physical_pixel(SkinPixel p, SkinDirect direct, inout SkinLayers layers) {
         * textureLod(t_env_radiance, reflect(-p.V, p.N_spec), lod).rgb;
 #endif
 #ifdef TECH_TRANSMITTANCE
-    layers.translucency += p.albedo * direct.lobes.transmitted * u_transmittance_intensity / PI;
+    // the albedo is in T through d = l / s(A): a slab's light is not its reflectance's (skin_transmittance.glsl)
+    layers.translucency += direct.lobes.transmitted * u_transmittance_intensity / PI;
 #endif
 }

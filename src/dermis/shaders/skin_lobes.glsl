@@ -15,7 +15,7 @@ struct SkinLobes {
     vec3 specular;
     vec3 perspiration;   // the sweat beads' highlight
     vec3 glow;           // Eq. 4's translucency factor (times the SSS map once summed)
-    vec3 transmitted;    // through thin skin from behind (times the albedo once summed)
+    vec3 transmitted;    // through thin skin from behind
 };
 
 SkinLobes no_lobes() { return SkinLobes(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0)); }

@@ -4,12 +4,13 @@
 // behind glows, a nose the head hides from the light stays dark.
 #include "frame.glsl"
 
-// T(s) / A per channel for a thickness of s mm [Christensen & Burley 2015 integrated over the exit plane,
-// optics/transmittance.py]: e^(-s/d) / 4 + 3 e^(-s/(3d)) / 4. Multiplied by the irradiance, the albedo,
-// the wrap and 1 / pi.
-vec3 transmittance_profile(float s_mm, vec3 d_mm) {
-    vec3 d = max(d_mm, vec3(1e-4));
-    return 0.25 * exp(-s_mm / d) + 0.75 * exp(-s_mm / (3.0 * d));
+// T(s) per channel for a thickness of s mm (optics/transmittance.py): the light that scattered on its way
+// through the skin, P e^(-s / 3d) (1 - e^(-s / S)), 3d the diffusion length, S = k mean(l) (P and k fitted
+// to a Monte-Carlo walk through slabs of skin). The light that never scattered leaves along the light's
+// own line, unseen from elsewhere. Multiplied by the irradiance, the wrap and 1 / pi.
+vec3 transmittance_profile(float s_mm, vec3 d_mm, vec3 mean_free_path_mm) {
+    float scatter_mm = SCATTER_LENGTH_FIT * dot(mean_free_path_mm, vec3(1.0 / 3.0));
+    return TRANSMITTANCE_EXIT * exp(-s_mm / (3.0 * max(d_mm, vec3(1e-4)))) * (1.0 - exp(-s_mm / max(scatter_mm, 1e-4)));
 }
 
 // The distance, in world units, from the light's first surface in shadow map `slot` to the point p,
@@ -25,7 +26,7 @@ float shadow_map_thickness(int slot, vec3 p, vec3 N_geom, float inset) {
 }
 
 // Light through the skin from behind, as Jimenez et al. wrap it: T(s) times saturate(0.3 + N.(-L)).
-// Multiplied by the irradiance, the albedo and 1 / pi.
-vec3 transmitted_light(float s_mm, vec3 d_mm, vec3 N, vec3 L) {
-    return transmittance_profile(s_mm, d_mm) * clamp(0.3 - dot(N, L), 0.0, 1.0);
+// Multiplied by the irradiance and 1 / pi.
+vec3 transmitted_light(float s_mm, vec3 d_mm, vec3 mean_free_path_mm, vec3 N, vec3 L) {
+    return transmittance_profile(s_mm, d_mm, mean_free_path_mm) * clamp(0.3 - dot(N, L), 0.0, 1.0);
 }
