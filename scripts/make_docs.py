@@ -155,6 +155,7 @@ def render_pictures(ctx=None) -> None:
             write_png(IMAGES / f"{name}.png", renderer.render(layer=layer, pipeline="texture-space", ts_size=512)[..., :3])
     render_looks()
     render_skin_tones()
+    render_beside_path_tracer()
     render_viewer_pictures()
     for preset in PRESETS:
         with Renderer(load_scene(preset=preset.name), size=(240, 240)) as renderer:
@@ -202,6 +203,31 @@ def render_skin_tones() -> None:
         with Renderer(replace(scene, maps={**scene.maps, "color": toned}), size=(320, 320)) as renderer:
             tiles.append(renderer.render()[..., :3])
     write_png(IMAGES / "skin-tones.png", np.concatenate(tiles, axis=1))
+
+
+def render_beside_path_tracer() -> None:
+    """README and docs/accuracy.md: the paper's look, the physical look and the path tracer side by side, in front
+    and back light: the scan's canonical scenes (the default head's without it) against their stored references,
+    the real-time side as the comparison renders it, one exposure per row (the reference's)."""
+    import numpy as np
+
+    from dermis.images import write_png
+    from dermis.reference import compare as cmp
+    from dermis.reference import scenes
+
+    shape = "lee-perry-smith" if scenes.lps_available() else "head"
+    rows = []
+    for lighting in ("front", "back"):
+        name = f"{shape}-{lighting}"
+        reference = cmp.read_reference(cmp.stored_reference_path(name), name)
+        canonical = scenes.build(name)
+        result = cmp.compare(canonical.scene, reference, ["single-pass", "physical"], frames=0, name=name,
+                             shadow_size=canonical.shadow_size)
+        scale = cmp.display_scale(reference.image)
+        tiles = [cmp.to_png_pixels(r.image, scale) for r in result.results] + [cmp.to_png_pixels(reference.image, scale)]
+        rows.append(np.concatenate(tiles, axis=1))
+    picture = np.concatenate(rows, axis=0)
+    write_png(IMAGES / "looks-beside-path-tracer.png", picture.repeat(2, axis=0).repeat(2, axis=1))
 
 
 def render_viewer_pictures() -> None:
@@ -424,6 +450,23 @@ def span(values, spec: str = ".2f", unit: str = "") -> str:
     return f"{lo}{unit}" if lo == hi else f"{lo}-{hi}{unit}"
 
 
+def rmse_span(values, spec: str = ".2f") -> str:
+    """The range of rel. RMSE* values; an estimate of 0 is an error within its reference's noise
+    (compare.relative_rmse), said in words instead of printed as none."""
+    values = [v for v in values if v is not None and math.isfinite(v)]
+    measured = [v for v in values if v > 0]
+    within = len(values) - len(measured)
+    if not within:
+        return span(measured, spec)
+    words = f"{within} within {'its reference' if within == 1 else 'their references'}' noise"
+    return f"{span(measured, spec)}; {words}" if measured else words
+
+
+def rm(value, spec: str = ".2f") -> str:
+    """One rel. RMSE* as printed: an estimate of 0 is "within noise" (rmse_span)."""
+    return "within noise" if value == 0 else format(value, spec)
+
+
 def pct(value, spec: str = ".0f") -> str:
     """A fraction as per cent: ``pct(0.291)`` is ``29``."""
     return format(value * 100.0, spec)
@@ -526,7 +569,7 @@ def namespace() -> dict:
     from dermis.viewer.adaptive import DEFAULT_TARGET_FPS
 
     A = load_accuracy()
-    ns = {"A": A, "M": load_measurements(), "O": optics_numbers(), "num": num, "span": span, "pct": pct,
+    ns = {"A": A, "M": load_measurements(), "O": optics_numbers(), "num": num, "span": span, "rmse_span": rmse_span, "rm": rm, "pct": pct,
           "ratios": ratios, "median": statistics.median, "references_kb": references_kb,
           "DEFAULT_TARGET_FPS": DEFAULT_TARGET_FPS,
           "SHAPES": scenes.SHAPES, "LIGHTINGS": scenes.LIGHTINGS, "MODES": compare.MODE_NAMES,

@@ -23,13 +23,14 @@ RESULTS = Path(__file__).resolve().parents[1] / "docs" / "images" / "accuracy" /
 MARGIN = 0.02  # metric units; FLIP differences under about 0.02 mean nothing (docs/accuracy.md)
 
 # scene: the physical look's (rel. RMSE* at most, brightness between, FLIP at most). Measured on llvmpipe when
-# set: sphere-front 0.062 / 0.970 / 0.123; sphere-side 0.152 / 0.935 / 0.485; sphere-back 0.656 / 1.375 /
-# 0.889; slab-back 0.492 / 0.657 / 0.887.
+# set (issue 23: the specular as the reference's one lobe, the slab's scattered transmittance): sphere-front
+# 0.052 / 0.973 / 0.132; sphere-side 0.175 / 0.974 / 0.534; sphere-back 0.107 / 1.129 / 0.919 (was 0.656 /
+# 1.375); slab-back 0.523 / 1.329 / 0.475 (was 0.492 / 0.657 / 0.887, its green and blue far too dark).
 BOUNDS = {
-    "sphere-front": (0.08, (0.94, 1.00), 0.15),
-    "sphere-side": (0.18, (0.90, 0.97), 0.51),
-    "sphere-back": (0.69, (1.34, 1.41), 0.92),
-    "slab-back": (0.52, (0.62, 0.69), 0.92),
+    "sphere-front": (0.07, (0.94, 1.00), 0.15),
+    "sphere-side": (0.20, (0.94, 1.01), 0.56),
+    "sphere-back": (0.14, (1.09, 1.17), 0.94),
+    "slab-back": (0.56, (1.28, 1.38), 0.50),
 }
 
 

@@ -35,11 +35,13 @@ def test_the_docs_are_what_the_measurements_generate(make_docs):
 
 def test_a_changed_measurement_makes_the_docs_stale(make_docs):
     ns = make_docs.namespace()
-    runs = ns["M"]["bench"]["penumbra"]["runs"]
-    runs[0]["physical_ms"] *= 1.10  # as if the physical pass were measured 10 % slower
+    ns["M"]["bench"]["physical_cost"]["runs"][0]["physical_ms"] *= 1.10  # as if measured 10 % slower
     problems = make_docs.stale(ns)
     assert "README.md" in problems and "docs/accuracy.md" in problems, problems
-    assert any(p.startswith("src/dermis/params.py") for p in problems), problems
+    ns = make_docs.namespace()
+    ns["M"]["bench"]["penumbra"]["runs"][0]["physical_ms"] *= 1.10
+    problems = make_docs.stale(ns)
+    assert "docs/accuracy.md" in problems and any(p.startswith("src/dermis/params.py") for p in problems), problems
 
 
 def test_every_measurement_names_how_it_was_measured():

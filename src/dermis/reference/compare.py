@@ -9,7 +9,9 @@ reflectance Rd(alpha') of the reference's medium (recorded in its header; the tr
 solved, SkinMedium.realtime_albedo, which matches a Monte-Carlo walk) times the colour map's
 modulation m(uv), the same m the path tracer filters its boundary with: the colour map itself, up to
 its brightest percent, since the medium is inverted from the map (optics.skin_albedo.reference_medium).
-The scene's saturated colour map (Eq. 1) is dropped so ``backscatter`` derives it from that albedo.
+The scene's saturated colour map (Eq. 1) is dropped so ``backscatter`` derives it from that albedo, and its
+oiliness map (``specular``), since the path tracer's boundary is the same everywhere: the scan's map,
+darker than its neutral 0.25, left the physical look's back-lit rim at 0.42 of the path tracer's light.
 
 Per mode: FLIP (HDR-FLIP of the linear images, NVIDIA's ``flip-evaluator``, averaged over the
 pixels the reference covers), the relative L1 error in linear light (sum |a - b| / sum |b| over
@@ -238,7 +240,7 @@ def black_environment():
 
 def boundary_conditions(roughness: float | None) -> dict:
     """The physical specular as the path tracer's boundary: one lobe at its Beckmann roughness (the dual
-    lobe's sharper lobe puts about 1.6x the light into a back-lit rim; docs/accuracy.md). Nothing where the
+    lobe's sharper lobe puts more of the light into a back-lit rim; docs/accuracy.md). Nothing where the
     reference does not record its roughness."""
     if roughness is None:
         return {}
@@ -261,6 +263,7 @@ def realtime_scene(scene, medium=DEFAULT_SKIN, environment: str = "none", given=
     maps = dict(scene.maps)
     maps["color"] = realtime_albedo_map(scene.maps.get("color"), medium)
     maps.pop("color-saturated", None)
+    maps.pop("specular", None)  # the oiliness map: the reference's boundary is the same everywhere (roughness, strength 1)
     conditions = {"background": (0.0, 0.0, 0.0), "exposure": 0.0, **({"ambient": 0.0} if environment == "none" else {}),
                   **boundary_conditions(roughness)}
     settings = replace(scene.settings, params={**scene.settings.params, **conditions})
