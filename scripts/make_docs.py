@@ -102,9 +102,10 @@ TECHNIQUE_DOCS = {
                     ["mean_free_path_mm"], "diffuse"),
     "post-scatter": ("diffusion", "exit = A instead of sqrt(A): the light blurred unfiltered, times the whole colour "
                      "map after the blur [Unity HDRP's texturing modes]", [], "diffuse-blurred"),
-    "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm; T(s) = e^(-s/d)/4 + 3 e^(-s/(3d))/4 (Burley's "
-                      "profile integrated over the exit plane); light = E T(s) saturate(0.3 - N.L) albedo / pi "
-                      "[Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),
+    "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm (the depth read bilinearly); T(s) = P e^(-s/3d) "
+                      "(1 - e^(-s/S)), S = k mean(l): the light that scattered on its way through, P and k fitted to "
+                      "a Monte-Carlo walk through slabs of skin (optics/transmittance.py); light = E T(s) "
+                      "saturate(0.3 - N.L) / pi [Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),
 }
 
 

@@ -173,7 +173,7 @@ PARAMETERS: tuple[Parameter, ...] = (
         Parameter("lobe_roughness_0", 0.75, 0.1, 2.0, "", "the sharper lobe's roughness, times spec_roughness (Unreal: 0.75)"),
         Parameter("lobe_roughness_1", 1.3, 0.1, 3.0, "", "the wider lobe's roughness, times spec_roughness (Unreal: 1.3)"),
         Parameter("transmittance_intensity", 1.0, 0.0, 8.0, "",
-                  "light through thin skin from behind (1: the skin's profile as measured) [Jimenez et al. 2010]"),
+                  "light through thin skin from behind (1: as the Monte-Carlo walk through a slab of skin lets it) [Jimenez et al. 2010]"),
         Parameter("penumbra_mm", 4.0, 0.25, 8.0, "mm",
                   "radius on the skin of the shadow filter the scattered shadow reads: the wider, the further red "
                   "bleeds into shadow (skin's red edge response still holds 8 % at 4 mm) [FaceWorks]"),
@@ -233,7 +233,8 @@ TECHNIQUES: tuple[Technique, ...] = (
                   "length from its albedo and the mean free path (d = l / s(A), Christensen & Burley 2015); off: one "
                   "length for all the skin, the scene's medium's", ("color",), through="pre-integrated"),
         Technique("transmittance", False, "light through thin skin from behind: the thickness behind the light's first "
-                  "surface from the shadow map, through the skin's profile; no masks needed [Jimenez et al. 2010]"),
+                  "surface from the shadow map, and the light that scatters through that much skin (a fit to the Monte-Carlo walk "
+                  "through slabs); no masks needed [Jimenez et al. 2010]"),
         Technique("shadow-penumbra", False, "shadows through the skin's profile: a wide disc filter and the profile's "
                   "edge response per channel, so red light bleeds millimetres into shadow; the specular's shadow "
                   "stays sharp [NVIDIA FaceWorks, after Penner & Borshukov 2011]"),
