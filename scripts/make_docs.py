@@ -105,7 +105,7 @@ TECHNIQUE_DOCS = {
     "transmittance": ("physical", "s = |p_in - firstSurface(shadowMap)| in mm (the depth read bilinearly); T(s) = P e^(-s/3d) "
                       "(1 - e^(-s/S)), S = k mean(l): the light that scattered on its way through, P and k fitted to "
                       "a Monte-Carlo walk through slabs of skin (optics/transmittance.py); light = E T(s) "
-                      "saturate(0.3 - N.L) / pi [Jimenez et al. 2010]", ["transmittance_intensity"], "translucency"),
+                      "saturate(-N.L) / pi, the far face's cosine (Jimenez et al. 2010 wrap it: saturate(0.3 - N.L))", ["transmittance_intensity"], "translucency"),
 }
 
 

@@ -23,14 +23,15 @@ RESULTS = Path(__file__).resolve().parents[1] / "docs" / "images" / "accuracy" /
 MARGIN = 0.02  # metric units; FLIP differences under about 0.02 mean nothing (docs/accuracy.md)
 
 # scene: the physical look's (rel. RMSE* at most, brightness between, FLIP at most). Measured on llvmpipe when
-# set (issue 23: the specular as the reference's one lobe, the slab's scattered transmittance): sphere-front
-# 0.052 / 0.973 / 0.132; sphere-side 0.175 / 0.974 / 0.534; sphere-back 0.107 / 1.129 / 0.919 (was 0.656 /
-# 1.375); slab-back 0.523 / 1.329 / 0.475 (was 0.492 / 0.657 / 0.887, its green and blue far too dark).
+# set (issue 23: the specular as the reference's one lobe, the slab's scattered transmittance by the far face's
+# cosine): sphere-front 0.052 / 0.973 / 0.133; sphere-side 0.129 / 0.872 / 0.505; sphere-back 0.095 / 1.036 /
+# 0.890 (was 0.656 / 1.375); slab-back 0.332 / 1.115 / 0.497 (was 0.492 / 0.657 / 0.887, its green and blue
+# far too dark).
 BOUNDS = {
     "sphere-front": (0.07, (0.94, 1.00), 0.15),
-    "sphere-side": (0.20, (0.94, 1.01), 0.56),
-    "sphere-back": (0.14, (1.09, 1.17), 0.94),
-    "slab-back": (0.56, (1.28, 1.38), 0.50),
+    "sphere-side": (0.15, (0.84, 0.91), 0.53),
+    "sphere-back": (0.12, (1.00, 1.07), 0.92),
+    "slab-back": (0.36, (1.08, 1.15), 0.52),
 }
 
 

@@ -113,7 +113,7 @@ def test_transmittance_profile_and_wrap(ctx):
     np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d, l), rtol=1e-4, atol=1e-7)
     gpu = eval_glsl(ctx, ["skin_transmittance.glsl"], "result = vec4(transmitted_light(a.x, d.xyz, m.xyz, nn.xyz, ll.xyz), 0.0);",
                     {"a": s[:, None], "d": d, "m": l, "nn": N, "ll": L})
-    wrap = np.clip(0.3 - (N * L).sum(1), 0, 1)[:, None]
+    wrap = np.maximum(-(N * L).sum(1), 0)[:, None]  # the far face's cosine
     np.testing.assert_allclose(gpu[:, :3], transmittance(s[:, None], d, l) * wrap, rtol=1e-4, atol=1e-7)
 
 

@@ -25,8 +25,10 @@ float shadow_map_thickness(int slot, vec3 p, vec3 N_geom, float inset) {
     return length(q - first.xyz / first.w);
 }
 
-// Light through the skin from behind, as Jimenez et al. wrap it: T(s) times saturate(0.3 + N.(-L)).
-// Multiplied by the irradiance and 1 / pi.
+// Light through the skin from behind: T(s) times the far face's cosine, -N.L (through a thin plate the far
+// face's normal is -N). Jimenez et al.'s wrap, saturate(0.3 - N.L), also lit the near side up to N.L = 0.3,
+// where the pre-integrated diffuse already carries the light round the terminator: counted twice, it was
+// 0.175 rel. RMSE* on the side-lit ball against 0.129. Multiplied by the irradiance and 1 / pi.
 vec3 transmitted_light(float s_mm, vec3 d_mm, vec3 mean_free_path_mm, vec3 N, vec3 L) {
-    return transmittance_profile(s_mm, d_mm, mean_free_path_mm) * clamp(0.3 - dot(N, L), 0.0, 1.0);
+    return transmittance_profile(s_mm, d_mm, mean_free_path_mm) * max(-dot(N, L), 0.0);
 }
