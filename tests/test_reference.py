@@ -212,6 +212,19 @@ def test_the_comparison_reads_the_medium_from_the_references_header():
     assert cmp.reference_medium_of(old) is SKIN2 and cmp.reference_medium_of({}) is SKIN1
 
 
+def test_a_medium_that_hardly_absorbs_is_announced_before_its_slow_trace():
+    """A colour map near white inverts to a medium that hardly absorbs: `dermis reference` says so first."""
+    from dermis.optics.medium import SKIN1
+    from dermis.optics.skin_albedo import reference_medium
+    from dermis.reference.mitsuba_scene import medium_notes
+    from dermis.scene.maps import MapImage
+
+    white = MapImage("color", np.ones((4, 4, 3), np.float32), "linear", "white")
+    notes = medium_notes(reference_medium(white, SKIN1))
+    assert len(notes) == 1 and "slow" in notes[0]
+    assert medium_notes(SKIN1) == []
+
+
 # --- the stored references -----------------------------------------------------------------------------
 STORED = [n for n in scenes.available_names() if cmp.stored_reference_path(n).exists()]
 

@@ -64,7 +64,8 @@ def reference(
     """Path-trace SCENE with real subsurface scattering (Mitsuba 3) into a reference EXR."""
     try:
         from ..reference.compare import Reference, write_reference
-        from ..reference.mitsuba_scene import check_environment, render_reference, require_mitsuba
+        from ..optics.skin_albedo import reference_medium
+        from ..reference.mitsuba_scene import check_environment, medium_notes, render_reference, require_mitsuba
         from ..optics.medium import skin_medium
 
         if out_path.suffix.lower() != ".exr":
@@ -81,7 +82,7 @@ def reference(
         dims = parse_size(size) if size else (canonical.size if canonical else (64, 64))
         samples = spp if spp is not None else (canonical.spp if canonical else 1024)
         env = environment or (canonical.environment if canonical else "studio")
-        for line in scene.notices:
+        for line in scene.notices + medium_notes(reference_medium(scene.maps.get("color"), skin or scene.skin)):
             notice(line)
         start = time.perf_counter()
         result = render_reference(scene, dims, samples, medium=skin, environment=env, roughness=roughness,

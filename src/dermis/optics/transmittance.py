@@ -53,18 +53,17 @@ def skin_shape_length_mm(medium) -> np.ndarray:
     light through a diffuse surface.
     """
     from .burley import shape_length_mm, shape_searchlight
-    from .medium import MEDIA
     from .skin_albedo import measured_like
 
     albedo = np.asarray(medium.realtime_albedo, np.float64)
     base = measured_like(medium)
-    if base is not None and MEDIA.get(medium.name) != medium:
-        d = mean_free_path_mm(base) / shape_searchlight(albedo)
-    elif base is not None:
+    if base == medium:  # one of Jensen's skins: the length fitted to its walk
         from .profile_fit import fit_burley_d_mm
         from .random_walk import stored_walk
 
-        d = fit_burley_d_mm(stored_walk(medium.name), albedo)
+        d = fit_burley_d_mm(stored_walk(base.name), albedo)
+    elif base is not None:  # one of their sigma_t' at another albedo
+        d = mean_free_path_mm(base) / shape_searchlight(albedo)
     else:
         d = shape_length_mm(albedo, medium.mean_free_path_mm, "diffuse-surface")
     d.setflags(write=False)

@@ -251,6 +251,22 @@ def environment_image(scene, width: int = 512) -> np.ndarray:
     return np.ascontiguousarray(np.roll(image, -(image.shape[1] // 2), axis=1), np.float32)
 
 
+# --- the medium -------------------------------------------------------------------------------
+SLOW_ALBEDO = 0.998  # a reduced albedo above this absorbs so little that paths run hundreds of bounces
+
+
+def medium_notes(medium: SkinMedium) -> list[str]:
+    """What a user should hear about a reference's medium before waiting for it: one that hardly absorbs
+    (a colour map near white) makes a slow trace."""
+    alpha = medium.reduced_albedo
+    if not np.any(alpha > SLOW_ALBEDO):
+        return []
+    rd = ", ".join(f"{v:.2f}" for v in medium.realtime_albedo)
+    return [f"the colour map's brightest skin reflects {rd} in linear light: a medium that hardly absorbs "
+            f"(reduced albedo up to {alpha.max():.4f}), so paths run long and the trace is slow; a map of the "
+            "skin's own colour (not a white or unlit one) traces faster"]
+
+
 # --- the Mitsuba scene -----------------------------------------------------------------------
 def _mesh_object(mi, name, positions, faces, props, normals=None, uvs=None):
     mesh = mi.Mesh(name, len(positions), len(faces), props=props,
@@ -360,7 +376,8 @@ def build_mitsuba_scene(scene, size, *, medium: SkinMedium | None = None, enviro
         "sigma_a_per_mm": medium.sigma_a_per_mm.tolist(), "eta": medium.eta, "roughness": float(roughness), "anisotropy": float(anisotropy),
         "environment": environment,
         "units_per_meter": float(scene.units_per_meter), "sigma_s_per_unit": sigma_s.tolist(),
-        "sigma_a_per_unit": sigma_a.tolist(), "mesh_notes": closed.notes, "colour_map": transmittance is not None,
+        "sigma_a_per_unit": sigma_a.tolist(), "mesh_notes": closed.notes, "medium_notes": medium_notes(medium),
+        "colour_map": transmittance is not None,
     }
     spec = {
         "type": "scene",
