@@ -13,6 +13,17 @@ LPS = SHARED / "assets" / "lee-perry-smith"
 HDRI = SHARED / "assets" / "hdri" / "studio_small_09_1k.hdr"
 
 
+def pytest_configure(config):
+    """One cache for the run (dermis.disk_cache), empty at its start: the tables, the default head and the
+    bakes are made by this run's code, and nothing is written into the user's own cache. Subprocesses
+    (the command-line tests) inherit it."""
+    import os
+    import tempfile
+
+    if "DERMIS_CACHE" not in os.environ:
+        os.environ["DERMIS_CACHE"] = tempfile.mkdtemp(prefix="dermis-test-cache-")
+
+
 def pytest_addoption(parser):
     parser.addoption("--regen-goldens", action="store_true", help="rewrite golden images from this run's renders")
 

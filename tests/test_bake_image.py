@@ -68,7 +68,7 @@ def test_perspiration_is_deterministic_per_seed():
 
 
 def test_cache_hits_for_the_same_inputs_only(tmp_path, monkeypatch):
-    from dermis.bake.cache import cached
+    from dermis.disk_cache import cached
 
     monkeypatch.setenv("DERMIS_CACHE", str(tmp_path))
     calls = []

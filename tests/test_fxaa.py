@@ -35,8 +35,10 @@ def test_fxaa_edges_come_closer_to_the_supersampled_render(ctx, source, request)
     assert edges.sum() > 100
     assert error(smoothed, edges) < 0.75 * error(plain, edges), (error(smoothed, edges), error(plain, edges))
     # inside the head FXAA also softens the skin's finest detail (pores, stubble have contrast too): the
-    # error there grows, by 30 % on the default head; bounded so a blur of everything would fail
-    assert error(smoothed, inside) < 1.5 * error(plain, inside)
+    # error there grows, by 30 % on the default head and 52 % on the scan (45 % before the mip chains were
+    # averaged exactly, render.mipmaps: both errors fell, the plain one more); bounded so a blur of everything
+    # would fail
+    assert error(smoothed, inside) < 1.65 * error(plain, inside)
 
 
 def test_fxaa_reaches_the_pixels_just_outside_the_head(ctx):

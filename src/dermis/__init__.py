@@ -15,21 +15,21 @@ headless OpenGL renderer.
 """
 
 from .errors import DermisError
-from .params import Params
-from .scene.scene import MapRequest, Scene, load_scene
-from .version import __version__
+from .version import __version__  # noqa: F401
 
 __all__ = ["DermisError", "MapRequest", "Params", "Renderer", "Scene", "load_scene", "write_image"]
 
+# Loaded when first asked for: `import dermis` (and `dermis --help`) stays light; the scene pulls in
+# numpy and the skin's optics, the renderer moderngl.
+_LAZY = {"Params": ("params", "Params"), "MapRequest": ("scene.scene", "MapRequest"), "Scene": ("scene.scene", "Scene"),
+         "load_scene": ("scene.scene", "load_scene"), "Renderer": ("render.renderer", "Renderer"),
+         "write_image": ("output", "write_image")}
+
 
 def __getattr__(name):
-    # The renderer pulls in moderngl; keep `import dermis` light for loading and baking.
-    if name == "Renderer":
-        from .render.renderer import Renderer
+    if name in _LAZY:
+        import importlib
 
-        return Renderer
-    if name == "write_image":
-        from .output import write_image
-
-        return write_image
-    raise AttributeError(name)
+        module, attribute = _LAZY[name]
+        return getattr(importlib.import_module(f".{module}", __name__), attribute)
+    raise AttributeError(f"module 'dermis' has no attribute '{name}'")

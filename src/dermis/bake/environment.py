@@ -419,8 +419,19 @@ def _read_only(cubes: EnvironmentCubes) -> EnvironmentCubes:
 
 @lru_cache(maxsize=4)
 def default_environment(size: int = 64) -> EnvironmentCubes:
-    """The procedural default world, so nothing outside dermis is needed (made once per size; read-only)."""
-    return _read_only(cubes_from_radiance(procedural_radiance(face_directions(size)), source="procedural studio"))
+    """The procedural default world, so nothing outside dermis is needed (made once per size, about 0.6 s,
+    then read from the cache, dermis.disk_cache; read-only)."""
+    from ..disk_cache import cached_arrays
+
+    def build() -> dict[str, np.ndarray]:
+        cubes = cubes_from_radiance(procedural_radiance(face_directions(size)), source="procedural studio")
+        levels = {f"level{k}": level for k, level in enumerate(cubes.radiance_levels)}
+        return {"irradiance": cubes.irradiance, "radiance": cubes.radiance, "sh9": cubes.sh9, **levels}
+
+    arrays = cached_arrays("default-environment", {"size": int(size)}, (), build)
+    levels = tuple(arrays[f"level{k}"] for k in range(len(arrays) - 3))
+    return _read_only(EnvironmentCubes(arrays["irradiance"], arrays["radiance"], arrays["sh9"], "procedural studio",
+                                       levels))
 
 
 def rotate_equirect(image: np.ndarray, degrees: float) -> np.ndarray:
@@ -569,8 +580,8 @@ def load_environment(path, cube_size: int = 128, irradiance_size: int = 32) -> E
     if found == "dir":
         return _load_folder(path)
     if path.suffix.lower() in IMAGE_SUFFIXES and found == "file":
-        # baked once per image content and sizes, then read from the cache (bake/cache.py)
-        from .cache import cache_dir, cache_key
+        # baked once per image content and sizes, then read from the cache (disk_cache.py)
+        from ..disk_cache import cache_dir, cache_key
 
         folder = cache_dir() / f"environment-{cache_key('environment', {'cube': cube_size, 'irr': irradiance_size}, [path])[:32]}"
         if (folder / "environment.json").is_file():

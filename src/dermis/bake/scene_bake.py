@@ -67,7 +67,7 @@ def bake_scene(mesh_path: Path, out_dir: Path, maps: dict[str, MapImage], *, uv_
     """
     from ..scene.loaders import load_mesh
     from .ao import bake_ao
-    from .cache import cached
+    from ..disk_cache import cached
     from .masks import bake_masks
     from .normals import blur_normals, combine_normals, normal_from_height
     from .color import saturate_color

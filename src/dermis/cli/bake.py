@@ -1,7 +1,7 @@
 """``dermis bake ...``: every map the skin shader needs, from what an artist has.
 
 Each command is a thin shell over a function of ``dermis.bake``; results are written
-atomically and cached by content hash (bake/cache.py), so running a bake again for the
+atomically and cached by content hash (disk_cache.py), so running a bake again for the
 same inputs is instant.
 """
 
@@ -10,10 +10,12 @@ from __future__ import annotations
 import time
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import TYPE_CHECKING, Annotated, Optional
 
-import numpy as np
 import typer
+
+if TYPE_CHECKING:
+    import numpy as np
 
 from .common import err, guarded, notice
 from ..user_paths import input_file, output_dir, output_file
@@ -58,12 +60,16 @@ def _units(units_per_meter: float | None, mesh, source) -> float:
 
 
 def _grey_png(path: Path, values: np.ndarray) -> None:
+    import numpy as np
+
     from ..images import write_png
 
     write_png(path, np.clip(np.rint(np.asarray(values) * 255.0), 0, 255).astype(np.uint8)[..., None])
 
 
 def _read_rgb(path: Path) -> np.ndarray:
+    import numpy as np
+
     from ..images import read_image
 
     data = read_image(path)
@@ -184,7 +190,7 @@ def ao_map(mesh_path: Path, uv_origin, size: int, rays: int, seed: int) -> np.nd
     """AO of a mesh file, cached by content."""
     mesh = _load_mesh(mesh_path, uv_origin)
     from ..bake.ao import bake_ao
-    from ..bake.cache import cached
+    from ..disk_cache import cached
 
     params = {"size": size, "rays": rays, "seed": seed, "uv": uv_origin}
     with _progress(f"ambient occlusion {size}x{size}, {rays} rays") as progress:
@@ -194,9 +200,11 @@ def ao_map(mesh_path: Path, uv_origin, size: int, rays: int, seed: int) -> np.nd
 
 
 def mask_maps(mesh_path: Path, uv_origin, units_per_meter: float | None, size: int, rays: int, seed: int) -> dict:
+    import numpy as np
+
     mesh = _load_mesh(mesh_path, uv_origin)
     units_per_meter = _units(units_per_meter, mesh, mesh_path)
-    from ..bake.cache import cached
+    from ..disk_cache import cached
     from ..bake.masks import bake_masks
 
     params = {"size": size, "rays": rays, "seed": seed, "uv": uv_origin, "units": units_per_meter}
@@ -232,7 +240,7 @@ def ao_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: Out
 def curvature_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
                   uv_origin: UvOpt = None, units_per_meter: UnitsOpt = None):
     """Surface curvature per texel for the pre-integrated diffuse: 1/mm divided by 1/mm (the table's range)."""
-    from ..bake.cache import cached
+    from ..disk_cache import cached
     from ..bake.curvature import bake_curvature
 
     _out_file(out)
@@ -250,7 +258,7 @@ def curvature_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], o
 def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], out: OutOpt, size: SizeOpt = 1024,
                   rays: RaysOpt = 16, seed: SeedOpt = 0, uv_origin: UvOpt = None, units_per_meter: UnitsOpt = None):
     """Thickness from inward rays: .exr in millimetres, or .png with 255 = 50 mm."""
-    from ..bake.cache import cached
+    from ..disk_cache import cached
     from ..bake.thickness import bake_thickness
     from ..images import write_exr
 
@@ -263,7 +271,7 @@ def thickness_cmd(mesh: Annotated[Path, typer.Argument(help="mesh with UVs")], o
                           lambda: bake_thickness(m, size=size, rays=rays, seed=seed, progress=progress))
     millimetres = units / _units(units_per_meter, m, mesh) * 1000.0
     if out.suffix.lower() == ".exr":
-        write_exr(out, millimetres[..., None].astype(np.float32), half=False)
+        write_exr(out, millimetres[..., None].astype("float32"), half=False)
     else:
         _grey_png(out, millimetres / 50.0)
     _done("thickness map", out, start)

@@ -6,6 +6,7 @@ import json
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 
 from .common import out
 from ..params import LAYERS, PARAMETERS, PIPELINES, PRESETS, SECTIONS, SHADINGS, TECHNIQUES
@@ -13,8 +14,8 @@ from ..params import LAYERS, PARAMETERS, PIPELINES, PRESETS, SECTIONS, SHADINGS,
 
 def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable output")] = False):
     """List every parameter, technique and layer, from the one parameter table."""
-    from ..reference.compare import MODES
-    from ..reference.scenes import all_names
+    from ..reference.modes import MODES
+    from ..reference.scene_names import all_names
     from ..scene.maps import MAP_KINDS
 
     data = {
@@ -37,8 +38,8 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
     if as_json:
         out.print(json.dumps(data, indent=2), soft_wrap=True, markup=False)
         return
-    from rich.table import Table
-
+    # plain columns, the last (the doc) left to the terminal to wrap: a rich Table of the ~100 rows
+    # took 0.8 s to lay out, twice the rest of the command
     for title, rows, columns in (
         ("parameters", data["parameters"], ("name", "section", "default", "min", "max", "units", "doc")),
         ("techniques", data["techniques"], ("name", "section", "default", "maps", "doc")),
@@ -48,10 +49,15 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ("maps", data["maps"], ("kind", "color_space", "doc")),
         ("compare modes (dermis compare)", data["compare_modes"], ("name", "pipeline", "doc")),
     ):
-        table = Table(title=title, title_justify="left")
-        for c in columns:
-            table.add_column(c)
-        for row in rows:
-            table.add_row(*(str(row[c]) for c in columns))
-        out.print(table)
+        cells = [list(columns)] + [[_cell(row[c]) for c in columns] for row in rows]
+        widths = [max(len(line[k]) for line in cells) for k in range(len(columns) - 1)]
+        out.print(f"[bold]{title}[/]")
+        for n, line in enumerate(cells):
+            text = "  ".join([cell.ljust(width) for cell, width in zip(line, widths)] + [line[-1]])
+            out.print(f"[dim]{escape(text)}[/]" if n == 0 else escape(text), soft_wrap=True)
+        out.print()
     out.print(f"canonical scenes (dermis reference / compare): {', '.join(data['canonical_scenes'])}", soft_wrap=True)
+
+
+def _cell(value) -> str:
+    return ", ".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)

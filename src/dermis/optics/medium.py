@@ -73,7 +73,12 @@ class SkinMedium:
     def realtime_albedo(self) -> np.ndarray:
         """Rd per channel solved from the transport equation [Chandrasekhar 1960]: the real-time renderer's
         Lambert albedo for this skin (before the colour map); within the Monte-Carlo walk's error."""
-        return transport_rd(self.reduced_albedo, self.eta)
+        from ..disk_cache import cached
+
+        # about 0.6 s to solve (three transport equations): once per skin, then read from the cache
+        rd, _ = cached("transport-rd", {"alpha": self.reduced_albedo.tolist(), "eta": self.eta}, (),
+                       lambda: transport_rd(self.reduced_albedo, self.eta))
+        return rd
 
     @property
     def diffusion_length_mm(self) -> np.ndarray:

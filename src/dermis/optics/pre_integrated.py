@@ -56,9 +56,12 @@ def pre_integrated_table(profile, size=TABLE_SIZE, max_curvature=MAX_CURVATURE_I
 def skin_table() -> np.ndarray:
     """The table for Burley's profile of length d = 1: curvature in units of 1 / d, the same in R, G and B
     (the shader reads one channel per colour channel, each at its own d)."""
+    from ..disk_cache import cached
     from .burley import profile_per_mm2
 
     # the shape of R is all that matters (the ratio normalises it); floor r so r = 0 stays finite
-    table = pre_integrated_table(lambda r: profile_per_mm2(np.maximum(r, 1e-4), 1.0, np.ones(3)))
+    # (about 0.9 s to make: made once, then read from the cache)
+    table, _ = cached("pre-integrated", {"size": TABLE_SIZE, "max": MAX_CURVATURE_IN_D}, (), lambda: pre_integrated_table(
+        lambda r: profile_per_mm2(np.maximum(r, 1e-4), 1.0, np.ones(3))))
     table.setflags(write=False)
     return table

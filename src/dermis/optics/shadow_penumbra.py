@@ -59,10 +59,13 @@ def penumbra_table(profile, size=TABLE_SIZE) -> np.ndarray:
 @lru_cache(maxsize=8)
 def medium_table(medium) -> np.ndarray:
     """The table for a skin medium, from Burley's profile with its fitted length (as optics.pre_integrated)."""
+    from ..disk_cache import cached
     from .burley import profile_per_mm2
     from .transmittance import skin_shape_length_mm
 
     d_mm = skin_shape_length_mm(medium)
-    table = penumbra_table(lambda r: profile_per_mm2(np.maximum(r, 1e-5), 1.0, d_mm))
+    # about 1 s to make: made once per medium, then read from the cache
+    table, _ = cached("shadow-penumbra", {"size": TABLE_SIZE, "medium": medium}, (),
+                      lambda: penumbra_table(lambda r: profile_per_mm2(np.maximum(r, 1e-5), 1.0, d_mm)))
     table.setflags(write=False)
     return table

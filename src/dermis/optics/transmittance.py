@@ -52,6 +52,15 @@ def skin_shape_length_mm(medium) -> np.ndarray:
     mean free path over s(A), as the physical look shades it; for other coefficients, Burley's fit for
     light through a diffuse surface.
     """
+    from ..disk_cache import cached
+
+    # about 0.8 s to make (the medium's albedo by the transport, a fit to its walk): once, then from the cache
+    d, _ = cached("skin-shape-length", {"medium": medium}, (), lambda: _shape_length_mm(medium))
+    d.setflags(write=False)
+    return d
+
+
+def _shape_length_mm(medium) -> np.ndarray:
     from .burley import shape_length_mm, shape_searchlight
     from .skin_albedo import measured_like
 
@@ -66,8 +75,7 @@ def skin_shape_length_mm(medium) -> np.ndarray:
         d = mean_free_path_mm(base) / shape_searchlight(albedo)
     else:
         d = shape_length_mm(albedo, medium.mean_free_path_mm, "diffuse-surface")
-    d.setflags(write=False)
-    return d
+    return np.asarray(d, np.float64)
 
 
 def mean_free_path_mm(medium) -> np.ndarray:

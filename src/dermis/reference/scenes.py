@@ -32,10 +32,9 @@ import numpy as np
 from ..errors import DermisError
 from ..scene.lights import Light
 from . import edge_scene
+from .scene_names import EDGE, LIGHTINGS, SHAPES, all_names  # noqa: F401  (the scenes' public names)
 from .shapes import simple_scene, slab_mesh, sphere_mesh
 
-SHAPES = ("sphere", "slab", "head", "lee-perry-smith")
-LIGHTINGS = ("front", "side", "back")
 REPO_ROOT = Path(__file__).resolve().parents[3]
 LPS_SCENE_FILE = REPO_ROOT / "examples" / "lee-perry-smith.toml"
 
@@ -79,13 +78,6 @@ class CanonicalScene:
     spp: int = 4096  # samples per pixel of the stored reference
     shadow_size: int = 1024  # the real-time side's shadow maps
     why: str = ""  # why the stored reference is made as it is (written into its header)
-
-
-EDGE = "edge"  # the profile-measuring plate (reference.edge_scene): its own shape and light
-
-
-def all_names() -> list[str]:
-    return [f"{shape}-{light}" for shape in SHAPES for light in LIGHTINGS] + [EDGE]
 
 
 def lps_available() -> bool:

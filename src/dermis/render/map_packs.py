@@ -16,6 +16,7 @@ import numpy as np
 
 from .context import draw_into
 from .samplers import MAP_UNITS, MASK_PACK, NORMAL_PACK, SURFACE_PACK, UNITS
+from .textures import build_mipmaps
 
 # pack sampler -> (its define in map_packs.frag, the map kind in each of r, g, b, a; None: unused)
 PACKS = {
@@ -60,7 +61,7 @@ class MapPacks:
             self.renderer._fullscreen(program)
         finally:
             fbo.release()
-        texture.build_mipmaps()
+        build_mipmaps(texture)  # on llvmpipe from NumPy: GL's costs a blit shader's compilation (render.mipmaps)
         texture.anisotropy = self.renderer.anisotropy
         texture.repeat_x = texture.repeat_y = True
 

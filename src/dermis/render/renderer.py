@@ -258,7 +258,7 @@ class Renderer:
             environment = load_environment(scene.environment)
         self.set_environment(environment or default_environment())
         self._ramps = upload_ramps(self.ctx)
-        self._skin_table_textures, self._skin_tables_medium = None, None
+        self._skin_table_textures, self._skin_table_keys = {}, {}
         self._sss_kernel_texture, self._sss_kernel_key = None, None
         self.shadow_size = int(shadow_size)
         # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
@@ -475,23 +475,29 @@ class Renderer:
     def camera(self) -> Camera:
         return frame_box(self.scene.camera, *self._bounds, self.size[0] / self.size[1])
 
-    def _skin_tables(self):
-        """The skin's tables: the pre-integrated diffuse (one for every skin, optics.pre_integrated) and the
-        scene medium's shadow penumbra (optics.shadow_penumbra), uploaded again when the medium changes."""
+    def _skin_table(self, name: str, wanted: bool):
+        """One of the skin's tables as a texture: the pre-integrated diffuse (one for every skin,
+        optics.pre_integrated) or the scene medium's shadow penumbra (optics.shadow_penumbra). Made only
+        while a technique that reads it is on (a 1x1 stand-in otherwise), again when the medium changes."""
         medium = self.scene.skin
-        if self._skin_table_textures is None or self._skin_tables_medium != medium:
+        key = (medium, wanted)
+        if self._skin_table_keys.get(name) != key:
             from ..optics import pre_integrated, shadow_penumbra
 
-            for texture in self._skin_table_textures or ():
-                texture.release()
-            self._skin_table_textures = []
-            for table in (pre_integrated.skin_table(), shadow_penumbra.medium_table(medium)):
-                h, w, channels = table.shape
-                texture = self.ctx.texture((w, h), channels, np.ascontiguousarray(table).tobytes(), dtype="f4")
-                texture.repeat_x = texture.repeat_y = False
-                self._skin_table_textures.append(texture)
-            self._skin_tables_medium = medium
-        return self._skin_table_textures
+            if name in self._skin_table_textures:
+                self._skin_table_textures.pop(name).release()
+            if not wanted:
+                table = np.zeros((1, 1, 4), np.float32)
+            elif name == "pre-integrated":
+                table = pre_integrated.skin_table()
+            else:
+                table = shadow_penumbra.medium_table(medium)
+            h, w, channels = table.shape
+            texture = self.ctx.texture((w, h), channels, np.ascontiguousarray(table).tobytes(), dtype="f4")
+            texture.repeat_x = texture.repeat_y = False
+            self._skin_table_textures[name] = texture
+            self._skin_table_keys[name] = key
+        return self._skin_table_textures[name]
 
     def _sss_kernel(self, params: Params):
         """The separable SSS kernel of the scene's skin at ``sss_samples`` taps (optics.separable_kernel)."""
@@ -534,14 +540,13 @@ class Renderer:
             cells.draw(program)
         return sss.scattered[0][1]
 
-    def _bind_textures(self) -> None:
+    def _bind_textures(self, params: Params) -> None:
         for kind, unit in MAP_UNITS.items():
             self._textures[kind].use(location=unit)
         self._packs.use()
         self._ramps.use(location=UNITS["t_ramps"])
-        pre_integrated, penumbra = self._skin_tables()
-        pre_integrated.use(location=UNITS["t_pre_integrated"])
-        penumbra.use(location=UNITS["t_shadow_penumbra"])
+        self._skin_table("pre-integrated", params.enabled("pre-integrated")).use(location=UNITS["t_pre_integrated"])
+        self._skin_table("shadow-penumbra", params.enabled("shadow-penumbra")).use(location=UNITS["t_shadow_penumbra"])
         self._env_radiance.use(location=UNITS["t_env_radiance"])
         self._shadow_atlas.use(location=UNITS["t_shadow_atlas"])
         # the same depths read as numbers, not compared: how deep the shaded point lies behind the
@@ -580,8 +585,11 @@ class Renderer:
             self._params_ubo.write(uniforms.pack(params))
             self._uploaded_values = values
         skin = self.scene.skin
+        # the skin's one profile length, read by the pre-integrated diffuse and the transmittance (made
+        # only while one of them is on)
+        shape = params.enabled("pre-integrated") or params.enabled("transmittance")
         key = (self.scene.camera, self.scene.lights, self.size, params.enabled("shadows"), layer,
-               self.scene.units_per_meter, id(self.environment), skin)
+               self.scene.units_per_meter, id(self.environment), skin, shape)
         if key != self._frame_key:
             cam = self.camera()
             view_proj = cam.projection_matrix(self.size[0] / self.size[1]) @ cam.view_matrix()
@@ -590,7 +598,8 @@ class Renderer:
             self._frame_ubo.write(pack_frame(
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
-                env_mean=self._env_mean, env_sh=self._env_sh, skin_shape_mm=_skin_shape_mm(skin),
+                env_mean=self._env_mean, env_sh=self._env_sh,
+                skin_shape_mm=_skin_shape_mm(skin) if shape else (1.0, 1.0, 1.0),
             ))
             self._frame_key, self._projections = key, projections
         return self._projections
@@ -714,7 +723,7 @@ class Renderer:
             with self._pass("shadows"):
                 self._shadow_pass(projections)
             self._shadows_key = self._frame_key
-        self._bind_textures()
+        self._bind_textures(params)
         defines = frozenset(t.define for t in TECHNIQUES if params.enabled(t.name)) | self._map_defines
 
         # --- PASS 2a-c (texture-space only): diffuse light lit, dilated and blurred in UV space
@@ -722,7 +731,7 @@ class Renderer:
             ts = self._texture_space_pass(params, defines, ts_size)
             if spec.texture_space:
                 return self._texture_space_layer(ts, spec, params, encoding)
-            self._bind_textures()
+            self._bind_textures(params)
             ts.blurred.use(location=UNITS["t_ts_light"])
             defines = defines | {"TS_FINAL"}
 
@@ -907,7 +916,7 @@ class Renderer:
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
         owned += [t for t in (self._vertex_table, self._triangle_table) if t is not None]
-        owned += self._skin_table_textures or []
+        owned += list(self._skin_table_textures.values())
         owned += [self._sss_kernel_texture] if self._sss_kernel_texture is not None else []
         owned += [self._shadow_fbo, self._shadow_atlas, self._shadow_depth_sampler]
         owned += [buffer for pair in self._occluders for buffer in pair]

@@ -169,3 +169,28 @@ def build_default_head(texture_size: int = 512) -> tuple[Mesh, dict[str, MapImag
     maps["curvature"] = MapImage("curvature", np.clip(np.rint(curvature * 255.0), 0, 255).astype(np.uint8)[..., None],
                                  "linear", "procedural default head (dermis bake curvature)")
     return mesh, maps
+
+
+_MESH_FIELDS = ("positions", "normals", "uvs", "indices", "tangents")
+
+
+def default_head(texture_size: int = 512) -> tuple[Mesh, dict[str, MapImage]]:
+    """:func:`build_default_head`, made once (about 1.8 s) and read back from the cache (dermis.disk_cache)
+    after (each call gets arrays of its own)."""
+    import json
+
+    from ..disk_cache import cached_arrays
+
+    def build() -> dict[str, np.ndarray]:
+        mesh, maps = build_default_head(texture_size)
+        arrays = {f"mesh.{field}": getattr(mesh, field) for field in _MESH_FIELDS}
+        arrays.update({f"map.{kind}": image.data for kind, image in maps.items()})
+        meta = {kind: [image.color_space, image.source] for kind, image in maps.items()}
+        arrays["meta"] = np.array(json.dumps(meta))
+        return arrays
+
+    arrays = cached_arrays("default-head", {"texture_size": int(texture_size)}, (), build)
+    mesh = Mesh(*(arrays[f"mesh.{field}"] for field in _MESH_FIELDS), name="default head")
+    meta = json.loads(str(arrays["meta"]))
+    maps = {kind: MapImage(kind, arrays[f"map.{kind}"], space, source) for kind, (space, source) in meta.items()}
+    return mesh, maps

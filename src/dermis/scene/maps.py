@@ -8,12 +8,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import DermisError
-from ..images import read_image
 from ..user_paths import kind_of
+
+if TYPE_CHECKING:  # numpy waits for the first map read: `dermis info` lists the kinds without it
+    import numpy as np
 
 SRGB = "srgb"
 LINEAR = "linear"
@@ -99,6 +100,10 @@ class MapRequest:
 def load_map(kind: str, path: str | Path, color_space: str | None = None,
              notices: list[str] | None = None) -> MapImage:
     """Read one map file; ``color_space`` defaults to the kind's; the decoder's warnings go to ``notices``."""
+    import numpy as np
+
+    from ..images import read_image
+
     spec = map_kind(kind)
     space = check_color_space(color_space or spec.color_space, f"map '{kind}'")
     path = Path(path)

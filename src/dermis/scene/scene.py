@@ -166,11 +166,11 @@ def load_scene(
                           "(give an equirectangular .hdr/.exr or a baked environment folder)")
 
     if mesh_path is None:
-        from .default_head import build_default_head
+        from .default_head import default_head
 
         if settings.get("uv_origin"):
             notices.append("--uv-origin is ignored for the embedded default head")
-        mesh, embedded = build_default_head()
+        mesh, embedded = default_head()
         scene_units = 1.0  # the default head is modelled in metres
         label = "default head"
     else:
