@@ -145,7 +145,7 @@ def test_truncated_and_corrupt_glb(tmp_path, head_files):
     corrupt = tmp_path / "corrupt.glb"
     corrupt.write_bytes(b"glTF" + bytes(range(256)) * 8)
     for path in (truncated, corrupt):
-        with pytest.raises(DermisError, match="cannot read|no triangle mesh|truncated or corrupt") as info:
+        with pytest.raises(DermisError, match="cannot read|no triangle mesh|truncated|corrupt") as info:
             load_mesh(path)
         assert str(path) in str(info.value)
 

@@ -6,10 +6,8 @@ smooth unit normals, MikkTSpace tangents, UVs with a top-left origin.
 
 from __future__ import annotations
 
-import json
 import logging
 import re
-import struct
 from pathlib import Path
 from urllib.parse import unquote
 
@@ -18,6 +16,7 @@ import numpy as np
 from ..errors import DermisError
 from ..native_output import quiet_native_output
 from ..user_paths import confined, input_file, kind_of
+from .gltf_data import read_document
 from .maps import MapImage
 from .mesh import Mesh, validate_arrays, validate_float32_geometry
 from .tangents import compute_tangents
@@ -67,73 +66,13 @@ def _check_obj_text(path: Path) -> None:
         raise DermisError(f"{path}: line {line} has a face index 0 (OBJ indices start at 1); the file is corrupt")
 
 
-GLB_MAGIC, GLB_JSON, GLB_BIN = b"glTF", 0x4E4F534A, 0x004E4942
-
-
-def _gltf_document(path: Path) -> tuple[dict, bytes | None]:
-    """A glTF's JSON (and a .glb's binary chunk), checked: UTF-8, a JSON object, chunks within the file."""
-    raw = path.read_bytes()
-    blob = None
-    if path.suffix.lower() == ".glb":
-        if len(raw) < 20 or raw[:4] != GLB_MAGIC:
-            raise DermisError(f"{path}: not a binary glTF (no 'glTF' header); it may be truncated or corrupt")
-        length, kind = struct.unpack_from("<II", raw, 12)
-        if kind != GLB_JSON or 20 + length > len(raw):
-            raise DermisError(f"{path}: the glb's JSON chunk is missing or runs past the file; it is truncated or corrupt")
-        text, rest = raw[20: 20 + length], raw[20 + length:]
-        if len(rest) >= 8:
-            blob_length, blob_kind = struct.unpack_from("<II", rest, 0)
-            if blob_kind == GLB_BIN:
-                blob = rest[8: 8 + blob_length]
-    else:
-        text = raw
-    try:
-        document = json.loads(text.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise DermisError(f"{path}: the glTF's JSON is not UTF-8 text; the file is corrupt") from None
-    except (ValueError, RecursionError) as exc:
-        raise DermisError(f"{path}: the glTF's JSON is not valid ({' '.join(str(exc).split())[:120]}); "
-                          "the file is truncated or corrupt") from None
-    if not isinstance(document, dict):
-        raise DermisError(f"{path}: the glTF's JSON is not an object; the file is corrupt")
-    return document, blob
-
-
-def _with_default_material(path: Path, document: dict, blob: bytes | None) -> bytes | None:
-    """The file again, with glTF's default material given to primitives that have UVs but no material
-    (the spec's default; trimesh drops the UVs of such primitives). None: nothing to change."""
-    changed = False
-    materials = document.get("materials")
-    for mesh in document.get("meshes", []) if isinstance(document.get("meshes"), list) else []:
-        for primitive in mesh.get("primitives", []) if isinstance(mesh, dict) else []:
-            if (isinstance(primitive, dict) and "material" not in primitive
-                    and "TEXCOORD_0" in (primitive.get("attributes") or {})):
-                if not isinstance(materials, list):
-                    materials = document["materials"] = []
-                if not changed:
-                    materials.append({"name": "default"})
-                primitive["material"] = len(materials) - 1
-                changed = True
-    if not changed:
-        return None
-    text = json.dumps(document).encode("utf-8")
-    if path.suffix.lower() != ".glb":
-        return text
-    text += b" " * (-len(text) % 4)
-    chunks = struct.pack("<II", len(text), GLB_JSON) + text
-    if blob is not None:
-        blob += b"\0" * (-len(blob) % 4)
-        chunks += struct.pack("<II", len(blob), GLB_BIN) + blob
-    return GLB_MAGIC + struct.pack("<II", 2, 12 + len(chunks)) + chunks
-
-
 def referenced_files(path: Path) -> list[Path]:
     """The other files a mesh file names: a glTF's buffers and images, an OBJ's material libraries and
     their texture maps (data: URIs excluded)."""
     suffix = path.suffix.lower()
     found: list[Path] = []
     if suffix in (".gltf", ".glb"):
-        document, _ = _gltf_document(path)
+        document, _ = read_document(path)
         for group in ("buffers", "images"):
             items = document.get(group)
             for item in items if isinstance(items, list) else []:
@@ -154,36 +93,66 @@ def referenced_files(path: Path) -> list[Path]:
     return found
 
 
-def _load_trimesh_scene(path: Path):
-    import io
-
+def _load_obj_parts(path: Path):
+    """The OBJ's meshes through trimesh (its MTL materials with them)."""
     import trimesh
 
-    patched = None
-    if path.suffix.lower() in (".gltf", ".glb"):
-        patched = _with_default_material(path, *_gltf_document(path))
     try:
         with quiet_native_output():
-            if patched is None:
-                loaded = trimesh.load(str(path), process=False)
-            else:
-                loaded = trimesh.load(io.BytesIO(patched), file_type=path.suffix.lower()[1:], process=False,
-                                      resolver=trimesh.resolvers.FilePathResolver(str(path)))
+            loaded = trimesh.load(str(path), process=False)
             parts = []
             if isinstance(loaded, trimesh.Trimesh):
-                parts = [(loaded, np.identity(4))]
+                parts = [loaded]
             elif isinstance(loaded, trimesh.Scene):
-                for node in loaded.graph.nodes_geometry:
-                    transform, name = loaded.graph[node]
-                    geom = loaded.geometry[name]
-                    if isinstance(geom, trimesh.Trimesh) and len(geom.faces):
-                        parts.append((geom, np.asarray(transform, np.float64)))
+                parts = [g for g in loaded.geometry.values() if isinstance(g, trimesh.Trimesh) and len(g.faces)]
     except Exception as exc:  # a parser of untrusted bytes: trimesh and its readers raise many types
         reason = str(exc).strip().splitlines()[0][:160] if str(exc).strip() else type(exc).__name__
-        raise DermisError(f"{path}: cannot read this {path.suffix} file ({reason}); it may be truncated or corrupt") from None
+        raise DermisError(f"{path}: cannot read this OBJ file ({reason}); it may be truncated or corrupt") from None
     if not parts:
         raise DermisError(f"{path}: the file holds no triangle mesh; export the head as a mesh with UVs")
     return parts
+
+
+def _obj_geometry(path: Path, notices: list[str]):
+    """(positions, normals or None, stored UVs (bottom-left origin), triangles, double-sided, maps) of an OBJ."""
+    parts = _load_obj_parts(path)
+    positions, normals, uvs, indices, offset = [], [], [], [], 0
+    for geom in parts:
+        uv = getattr(geom.visual, "uv", None)
+        if uv is None or len(uv) != len(geom.vertices):
+            raise DermisError(f"{path}: the mesh has no texture coordinates (vt lines); dermis needs UVs for its maps "
+                              "(unwrap the mesh first, for example with Blender's Smart UV Project or xatlas)")
+        uv = np.asarray(uv)
+        if uv.ndim != 2 or uv.shape[1] < 2 or uv.dtype.kind not in "fiu":
+            raise DermisError(f"{path}: texture coordinates need two numbers (u, v) per vertex; the file is corrupt")
+        p = np.asarray(geom.vertices, np.float64)
+        validate_arrays(str(path), p, None, uv[:, :2], np.asarray(geom.faces))
+        # trimesh computes normals lazily when the file has none; only take the file's own.
+        has_normals = "vertex_normals" in geom._cache.cache
+        with np.errstate(all="ignore"):  # NaN or zero normals in the file are replaced by the caller
+            normals.append(np.asarray(geom.vertex_normals, np.float64) if has_normals else None)
+        positions.append(p)
+        uvs.append(np.asarray(uv[:, :2], np.float64))
+        indices.append(np.asarray(geom.faces, np.int64) + offset)
+        offset += len(p)
+    if len(parts) > 1:
+        notices.append(f"{path}: {len(parts)} mesh parts merged into one; the first part's material maps are used")
+    normal = None if any(n is None for n in normals) else np.concatenate(normals)
+    return (np.concatenate(positions), normal, np.concatenate(uvs), np.concatenate(indices), False,
+            _material_maps(parts[0], str(path), notices))
+
+
+def _gltf_geometry(path: Path, notices: list[str]):
+    """The same for a glTF 2.0 file (scene.gltf_mesh), UVs as stored (top-left origin)."""
+    from .gltf_data import GltfFile
+    from .gltf_material import material_maps
+    from .gltf_mesh import read_gltf_mesh
+
+    gltf = GltfFile(path)
+    mesh = read_gltf_mesh(gltf)
+    notices.extend(mesh.notices)
+    maps = material_maps(gltf, mesh.material, notices)
+    return mesh.positions, mesh.normals, mesh.uvs, mesh.indices, mesh.double_sided, maps
 
 
 MAX_UV = 1e6  # texture coordinates: a scan's lie in [0, 1]; tiling rarely passes a few hundred
@@ -200,21 +169,8 @@ def _drop_degenerate_triangles(positions, indices, path: Path, notices: list[str
     return indices[keep]
 
 
-def _node_transform(transform: np.ndarray, path: Path) -> np.ndarray:
-    """A node's world transform, checked: finite, affine, and invertible (a scale of 0 flattens the head)."""
-    if transform.shape != (4, 4) or not np.isfinite(transform).all():
-        raise DermisError(f"{path}: a node's transform is not a finite 4x4 matrix; the file is corrupt")
-    if not np.allclose(transform[3], (0.0, 0.0, 0.0, 1.0)):
-        raise DermisError(f"{path}: a node's transform has a projective last row; glTF allows affine transforms only")
-    linear = transform[:3, :3]
-    scale = np.abs(np.linalg.svd(linear, compute_uv=False))
-    if not scale.min() > 1e-12 * max(scale.max(), 1e-300):
-        raise DermisError(f"{path}: a node's transform scales the mesh to nothing (a scale of 0); fix the node's scale")
-    return transform
-
-
 def _material_maps(geom, source: str, notices: list[str]) -> dict[str, MapImage]:
-    """glTF material textures as dermis maps (colour spaces as the glTF spec defines them)."""
+    """An OBJ's MTL textures as trimesh reads them (map_Kd as the colour map, sRGB), as dermis maps."""
     from PIL import Image
 
     from ..images import check_image_header
@@ -269,57 +225,26 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
             confined(other, confine, str(path))
     if suffix == ".obj":
         _check_obj_text(path)
-
-    parts = _load_trimesh_scene(path)
-    positions, normals, uvs, indices, offset = [], [], [], [], 0
-    for geom, transform in parts:
-        uv = getattr(geom.visual, "uv", None)
-        if uv is None or len(uv) != len(geom.vertices):
-            raise DermisError(
-                f"{path}: the mesh has no texture coordinates (UVs); unwrap it in your DCC tool "
-                "(or run `xatlas`) and export it again"
-            )
-        uv = np.asarray(uv)
-        if uv.ndim != 2 or uv.shape[1] < 2 or uv.dtype.kind not in "fiu":
-            raise DermisError(f"{path}: texture coordinates need two numbers (u, v) per vertex; the file is corrupt")
-        uv = uv[:, :2]
-        transform = _node_transform(transform, path)
-        p = np.asarray(geom.vertices, np.float64)
-        validate_arrays(str(path), p, None, uv, np.asarray(geom.faces))
-        p = p @ transform[:3, :3].T + transform[:3, 3]
-        # trimesh computes normals lazily when the file has none; only take the file's own.
-        has_normals = "vertex_normals" in geom._cache.cache
-        with np.errstate(all="ignore"):  # NaN or zero normals in the file are replaced below
-            n = np.asarray(geom.vertex_normals, np.float64) @ np.linalg.inv(transform[:3, :3]) if has_normals else None
-        positions.append(p)
-        normals.append(n)
-        uvs.append(np.asarray(uv, np.float64))
-        indices.append(np.asarray(geom.faces, np.int64) + offset)
-        offset += len(p)
-    if len(parts) > 1:
-        notices.append(f"{path}: {len(parts)} mesh parts merged into one; the first part's material maps are used")
-    validate_float32_geometry(str(path), np.concatenate(positions), np.concatenate(indices))
-
-    positions = np.concatenate(positions)
-    indices = np.concatenate(indices)
+        positions, file_normals, uv, indices, double_sided, maps = _obj_geometry(path, notices)
+    else:
+        positions, file_normals, uv, indices, double_sided, maps = _gltf_geometry(path, notices)
+    validate_arrays(str(path), positions, None, uv, indices)
+    validate_float32_geometry(str(path), positions, indices)
     indices = _drop_degenerate_triangles(positions, indices, path, notices)
     smooth = smooth_normals(positions, indices)
-    if any(n is None for n in normals):
+    if file_normals is None:
         normal = smooth
     else:
         # the file's normals, except where they are zero, NaN or infinite (then the smooth ones)
-        normal = np.concatenate(normals)
         with np.errstate(all="ignore"):
-            length = np.linalg.norm(normal, axis=1, keepdims=True)
-            normal = np.where(np.isfinite(length) & (length > 1e-12), normal / length, smooth)
-    uv = np.concatenate(uvs)
+            length = np.linalg.norm(file_normals, axis=1, keepdims=True)
+            normal = np.where(np.isfinite(length) & (length > 1e-12), file_normals / length, smooth)
     largest_uv = float(np.abs(uv).max())
     if largest_uv > MAX_UV:
         raise DermisError(f"{path}: a texture coordinate is {largest_uv:.3g} (more than {MAX_UV:.0e}); "
                           "the UVs are corrupt")
-    # trimesh hands out OpenGL-style UVs: it flips glTF's v on load and leaves OBJ's raw.
-    raw_v = 1.0 - uv[:, 1] if suffix in (".glb", ".gltf") else uv[:, 1]
-    uv = np.stack([uv[:, 0], raw_v if origin == "top-left" else 1.0 - raw_v], axis=1)
+    # v as the file stores it; dermis keeps the top-left origin
+    uv = np.stack([uv[:, 0], uv[:, 1] if origin == "top-left" else 1.0 - uv[:, 1]], axis=1)
     validate_arrays(str(path), positions, normal, uv, indices)
 
     tangents = compute_tangents(positions, normal, uv, indices)
@@ -330,6 +255,6 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         indices.astype(np.uint32),
         tangents,
         name=path.stem,
-        double_sided=any(bool(getattr(getattr(g.visual, "material", None), "doubleSided", False)) for g, _ in parts),
+        double_sided=double_sided,
     )
-    return mesh, _material_maps(parts[0][0], str(path), notices)
+    return mesh, maps
