@@ -261,7 +261,7 @@ def test_ctrl_c_stops_cleanly_and_a_rerun_goes_on(tmp_path):
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130, stderr[-500:]
-    assert "Traceback" not in stderr
+    assert "Traceback" not in stderr and stderr.strip().splitlines()[-1].startswith("interrupted: stopped by Ctrl-C")
     rows = [json.loads(line) for line in manifest.read_text().splitlines()]  # every line whole
     assert 1 <= len(rows) < 60
     assert all((out / r["outputs"]["final"]).is_file() for r in rows)

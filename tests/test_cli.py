@@ -138,3 +138,35 @@ def test_error_text_is_shown_verbatim_not_as_markup(tmp_path):
     scene.write_text("[[lights]]\ndirection = [0, 0, 1]\nintensity = 'x'\n")
     result = run("render", scene, "--out", tmp_path / "x.png")
     assert_user_error(result, "[[lights]] #1 intensity")
+
+
+def test_a_closed_pipe_ends_quietly():
+    """`dermis info --json | head -1`: the reader goes away after a line; no traceback, no message."""
+    process = subprocess.Popen([sys.executable, "-m", "dermis", "info", "--json"], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE)
+    assert process.stdout.readline().strip() == b"{"
+    process.stdout.close()
+    assert process.wait(timeout=60) in (0, 1)
+    assert process.stderr.read() == b""
+
+
+@pytest.mark.parametrize("command", [["render", "--size", "2048x2048"], ["bake", "ao", "MESH", "--size", "2048"]])
+def test_ctrl_c_during_a_render_or_a_bake_is_one_line_and_exit_130(tmp_path, head_files, command):
+    """SIGINT a second in (at work: several seconds of it are left): exit 130, one line, nothing left in the folder.
+    Wherever it lands (imports, the scene, the frame, the file being written), the answer is the same."""
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    out.mkdir()
+    argv = [str(head_files["mesh"]) if a == "MESH" else a for a in command] + ["--out", str(out / "result.png")]
+    # a test run in the background inherits SIGINT ignored: give it a terminal's default disposition
+    process = subprocess.Popen([sys.executable, "-m", "dermis", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(1.0)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr[-800:]
+    assert stderr.strip().splitlines()[-1] == ("interrupted: stopped by Ctrl-C; no half-written file is left (a batch "
+                                               "run again goes on where it stopped)"), stderr[-800:]
+    assert "Traceback" not in stderr and list(out.iterdir()) == []

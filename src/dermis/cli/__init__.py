@@ -1,46 +1,30 @@
-"""The ``dermis`` command line: one module per command, what they share in :mod:`.common`. Every user
-mistake ends as one line on stderr and exit 2."""
+"""The ``dermis`` command line: one module per command, what they share in :mod:`.common`, the group in
+:mod:`.commands`. Every user mistake ends as one line on stderr and exit 2; a Ctrl-C as one line and exit 130.
+
+This module stays light: the commands (typer, rich) are imported inside :func:`main`, so a Ctrl-C while
+they load is answered like one during a command.
+"""
 
 from __future__ import annotations
 
 import sys
 
-import typer
-
-from .bake import bake_app
-from .batch import batch
-from .bench import bench
-from .common import OneLineUsageErrors
-from .info import info
-from .profile import profile
-from .reference import compare, reference
-from .render import render
-from .view import view
-
-app = typer.Typer(
-    cls=OneLineUsageErrors,
-    add_completion=False,
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    help="dermis: real-time realistic skin shading (after 'Realistic Shading of Human Skin in Real Time').",
-)
-app.command()(render)
-app.command()(info)
-app.add_typer(bake_app, name="bake")
-app.command()(reference)
-app.command()(compare)
-app.command()(bench)
-app.command()(batch)
-app.command()(profile)
-app.command()(view)
+from .exits import EXIT_INTERRUPTED, INTERRUPTED
 
 
 def main() -> None:
     try:
+        from .commands import app
+
         app()
-    except KeyboardInterrupt:
-        sys.exit(130)
+    except KeyboardInterrupt:  # a Ctrl-C before or after the command runs (typer answers the ones during it)
+        print(INTERRUPTED, file=sys.stderr)
+        sys.exit(EXIT_INTERRUPTED)
 
 
-if __name__ == "__main__":
-    main()
+def __getattr__(name):
+    if name == "app":  # `from dermis.cli import app`: the typer group, for CliRunner
+        from .commands import app
+
+        return app
+    raise AttributeError(f"module 'dermis.cli' has no attribute '{name}'")

@@ -13,12 +13,11 @@ from rich.console import Console
 from rich.markup import escape
 
 from ..errors import DermisError
+from .exits import EXIT_INTERRUPTED, EXIT_USER_ERROR, INTERRUPTED
 from ..settings import flag_switches
 
 err = Console(stderr=True, highlight=False)
 out = Console(highlight=False)
-
-EXIT_USER_ERROR = 2
 
 
 def fail(message: str) -> typer.Exit:
@@ -75,7 +74,9 @@ class OneLineUsageErrors(typer.core.TyperGroup):
         except typer.Abort:
             if not standalone_mode:
                 raise
-            raise SystemExit(130) from None
+            result = EXIT_INTERRUPTED
+        if result == EXIT_INTERRUPTED and standalone_mode:  # typer's answer to Ctrl-C
+            err.print(escape(INTERRUPTED), soft_wrap=True)
         if standalone_mode:
             raise SystemExit(result if isinstance(result, int) else 0)
         return result

@@ -78,6 +78,10 @@ def data_uri(uri: str, where: str) -> bytes:
     return unquote(payload).encode("latin-1", "replace")
 
 
+def _is_int(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 class GltfFile:
     """One glTF file: its JSON and, read when first needed, its buffers (``where`` names it in messages)."""
 
@@ -142,9 +146,9 @@ class GltfFile:
 
     # --- buffers and views --------------------------------------------------------------------
     def buffer(self, index: int, where: str) -> bytes:
+        spec = self.item("buffers", index, where)
         if index in self._buffers:
             return self._buffers[index]
-        spec = self.item("buffers", index, where)
         name = f"buffer {index}"
         length = self.number(spec, "byteLength", name, minimum=1, whole=True)
         uri = spec.get("uri")
@@ -203,11 +207,11 @@ class GltfFile:
         spec = self.item("accessors", index, where)
         name = f"accessor {index}"
         component = spec.get("componentType")
-        if component not in COMPONENT_TYPES:
+        if not _is_int(component) or component not in COMPONENT_TYPES:
             raise self.fail(f"{name}: componentType {component!r:.20} is not one of glTF's "
                             f"({', '.join(map(str, COMPONENT_TYPES))}); the file is corrupt")
         kind = spec.get("type")
-        if kind not in TYPE_SIZES:
+        if not isinstance(kind, str) or kind not in TYPE_SIZES:
             raise self.fail(f"{name}: type {kind!r:.20} is not one of {', '.join(TYPE_SIZES)}; the file is corrupt")
         count = self.number(spec, "count", name, minimum=1, whole=True)
         dtype, width = np.dtype(COMPONENT_TYPES[component]), TYPE_SIZES[kind]
@@ -250,7 +254,7 @@ class GltfFile:
             raise self.fail(f"{where}: count {count} is more than the accessor's {len(values)} elements")
         indices_spec, values_spec = sparse["indices"], sparse["values"]
         index_type = indices_spec.get("componentType")
-        if index_type not in (5121, 5123, 5125):
+        if not _is_int(index_type) or index_type not in (5121, 5123, 5125):
             raise self.fail(f"{where}: indices.componentType {index_type!r:.20} is not UNSIGNED_BYTE, _SHORT or _INT")
         fake = {"bufferView": indices_spec.get("bufferView"), "byteOffset": indices_spec.get("byteOffset", 0)}
         indices = self._strided(fake, f"{where} indices", count, np.dtype(COMPONENT_TYPES[index_type]), 1)[:, 0]

@@ -23,6 +23,7 @@ def _image_index(gltf: GltfFile, texture_index, where: str) -> int:
     extensions = texture.get("extensions") if isinstance(texture.get("extensions"), dict) else {}
     for name in ("EXT_texture_webp",):  # Pillow decodes WebP
         if isinstance(extensions.get(name), dict) and "source" in extensions[name]:
+            gltf.item("images", extensions[name]["source"], f"texture {texture_index}'s {name}")
             return extensions[name]["source"]
     if "source" not in texture:
         kinds = [n for n in extensions if n in ("KHR_texture_basisu", "EXT_texture_avif", "MSFT_texture_dds")]
@@ -30,6 +31,7 @@ def _image_index(gltf: GltfFile, texture_index, where: str) -> int:
             raise gltf.fail(f"texture {texture_index}'s image is in {kinds[0]}'s format, which dermis does not read "
                             "(export the textures as PNG or JPEG)")
         raise gltf.fail(f"texture {texture_index} has no image (no 'source'); the file is corrupt")
+    gltf.item("images", texture["source"], f"texture {texture_index}")
     return texture["source"]
 
 

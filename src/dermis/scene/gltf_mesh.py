@@ -114,7 +114,7 @@ def mesh_instances(gltf: GltfFile) -> list[tuple[int, np.ndarray]]:
 def _triangles(gltf: GltfFile, primitive: dict, vertex_count: int, where: str) -> np.ndarray | None:
     """The primitive's triangles as (M, 3) vertex indices; None for points and lines."""
     mode = primitive.get("mode", TRIANGLES)
-    if mode not in MODE_NAMES:
+    if isinstance(mode, bool) or not isinstance(mode, int) or mode not in MODE_NAMES:
         raise gltf.fail(f"{where}: mode {mode!r:.20} is not a glTF primitive mode (0 to 6); the file is corrupt")
     if mode < TRIANGLES:
         return None
@@ -223,7 +223,7 @@ def read_gltf_mesh(gltf: GltfFile) -> GltfMesh:
             if "material" in primitive:
                 material = gltf.item("materials", primitive["material"], where)
             mode = primitive.get("mode", TRIANGLES)
-            if mode in (0, 1, 2, 3):
+            if isinstance(mode, int) and mode in (0, 1, 2, 3):
                 skipped_modes.add(MODE_NAMES[mode])
                 continue
             if material_index == "unset":
@@ -233,7 +233,7 @@ def read_gltf_mesh(gltf: GltfFile) -> GltfMesh:
                 continue
             part = _read_primitive(gltf, primitive, attributes, uv_set, world, where)
             if part is None:
-                skipped_modes.add(MODE_NAMES.get(mode, str(mode)))
+                skipped_modes.add(MODE_NAMES[mode])
                 continue
             if material_index == "unset":
                 material_index = primitive.get("material")
@@ -310,9 +310,11 @@ def _check_extensions(gltf: GltfFile, notices: list[str]) -> None:
     required = gltf.doc.get("extensionsRequired", [])
     used = gltf.doc.get("extensionsUsed", [])
     for name in required if isinstance(required, list) else []:
+        if not isinstance(name, str):
+            raise gltf.fail(f"extensionsRequired holds {name!r:.30}, not an extension's name; the file is corrupt")
         if name not in EXTENSIONS_READ and name not in EXTENSIONS_IGNORED:
             raise gltf.fail(f"the file requires {name!s:.60}, which dermis does not read "
                             "(export it without that extension)")
     for name in used if isinstance(used, list) else []:
-        if name in EXTENSIONS_IGNORED:
+        if isinstance(name, str) and name in EXTENSIONS_IGNORED:
             notices.append(f"{gltf.path}: {name} is ignored: dermis does not draw {EXTENSIONS_IGNORED[name]}")
