@@ -226,3 +226,33 @@ def test_double_sided_comes_from_the_gltf_material_and_the_scene_file(tmp_path):
     (tmp_path / "bad.toml").write_text("mesh = 'quad.obj'\ndouble_sided = 'yes'\n")
     with pytest.raises(DermisError, match="double_sided: expected true or false"):
         load_scene(tmp_path / "bad.toml")
+
+
+_TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+
+
+@pytest.mark.parametrize("text, message", [
+    (_TRIANGLE + "f 1/1 2/2 9/3\n", "line 7: face corner '9/3' refers to vertex 9; the file has 3 before it"),
+    (_TRIANGLE + "f 1/1 2/2 3/9\n", "line 7: face corner '3/9' refers to texture coordinate 9"),
+    (_TRIANGLE + "f 1/1 2/2 -4/3\n", "refers to vertex -4"),
+    ("v a b c\n" + _TRIANGLE + "f 1/1 2/2 3/3\n", "line 1: 'v a b c' is not a vertex"),
+    (_TRIANGLE + "f 1/1 2/2\n", "line 7: a face needs three corners"),
+    (_TRIANGLE + "f 1/a 2/2 3/3\n", "is not made of whole numbers"),
+])
+def test_damaged_obj_is_told_by_its_line(tmp_path, text, message):
+    path = tmp_path / "damaged.obj"
+    path.write_text(text)
+    with pytest.raises(DermisError) as info:
+        load_mesh(path)
+    assert message in str(info.value) and "\n" not in str(info.value) and str(path) in str(info.value)
+
+
+def test_obj_without_its_material_library_or_texture_is_read_and_told(tmp_path):
+    (tmp_path / "lost.obj").write_text("mtllib gone.mtl\n" + _TRIANGLE + "usemtl skin\nf 1/1 2/2 3/3\n")
+    (tmp_path / "bare.obj").write_text("mtllib m.mtl\n" + _TRIANGLE + "usemtl skin\nf 1/1 2/2 3/3\n")
+    (tmp_path / "m.mtl").write_text("newmtl skin\nmap_Kd skin.png\n")
+    for name, said in (("lost.obj", "material library 'gone.mtl' is not beside it"),
+                       ("bare.obj", "map_Kd 'skin.png' is not beside it")):
+        notices: list[str] = []
+        mesh, maps = load_mesh(tmp_path / name, notices=notices)
+        assert mesh.triangle_count == 1 and not maps and any(said in n for n in notices), notices

@@ -7,7 +7,6 @@ smooth unit normals, MikkTSpace tangents, UVs with a top-left origin.
 from __future__ import annotations
 
 import logging
-import re
 from pathlib import Path
 from urllib.parse import unquote
 
@@ -18,6 +17,7 @@ from ..native_output import quiet_native_output
 from ..user_paths import confined, input_file, kind_of
 from .gltf_data import read_document
 from .maps import MapImage
+from .obj_check import check_obj_text
 from .mesh import Mesh, validate_arrays, validate_float32_geometry
 from .tangents import compute_tangents
 
@@ -51,19 +51,6 @@ def smooth_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
     length = np.linalg.norm(n, axis=1, keepdims=True)
     fallback = np.array([[0.0, 1.0, 0.0]])
     return np.where(length > 1e-20, n / np.maximum(length, 1e-20), fallback)
-
-
-# An OBJ face index is 1-based (negative: counted back from the last vertex); 0 is invalid, and
-# trimesh would quietly read it as some other vertex.
-_OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f[ \t](?:.*[ \t])?0(?:/|[ \t]|\r?$)", re.MULTILINE)
-
-
-def _check_obj_text(path: Path) -> None:
-    data = path.read_bytes()
-    match = _OBJ_ZERO_INDEX.search(data)
-    if match:
-        line = data[: match.start()].count(b"\n") + 1
-        raise DermisError(f"{path}: line {line} has a face index 0 (OBJ indices start at 1); the file is corrupt")
 
 
 def referenced_files(path: Path) -> list[Path]:
@@ -224,7 +211,7 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         for other in referenced_files(path):
             confined(other, confine, str(path))
     if suffix == ".obj":
-        _check_obj_text(path)
+        check_obj_text(path, notices)
         positions, file_normals, uv, indices, double_sided, maps = _obj_geometry(path, notices)
     else:
         positions, file_normals, uv, indices, double_sided, maps = _gltf_geometry(path, notices)
