@@ -28,7 +28,10 @@ FLOOR = "import numpy, PIL.Image, moderngl; moderngl.create_context(standalone=T
 PHASES = """
 import time, sys
 t = [time.perf_counter()]
-import dermis.cli
+try:
+    import dermis.cli.commands  # the command group (dermis.cli itself loads it lazily)
+except ImportError:
+    import dermis.cli  # a checkout from before the command group had a module of its own
 t.append(time.perf_counter())
 from dermis.cli.common import scene_from_flags
 scene = scene_from_flags(None)
@@ -43,7 +46,7 @@ write_image(sys.argv[1], image)
 t.append(time.perf_counter())
 print(" ".join(f"{b - a:.4f}" for a, b in zip(t, t[1:])))
 """
-PHASE_NAMES = ("imports (dermis.cli)", "the default head (scene)", "renderer: GL context, maps, environment",
+PHASE_NAMES = ("imports (the command group)", "the default head (scene)", "renderer: GL context, maps, environment",
                "the frame", "the PNG written")
 
 
