@@ -221,15 +221,15 @@ def test_normal_and_occlusion_maps_with_their_colour_spaces(tmp_path):
     assert maps["ao"].data.shape[2] == 1 and maps["ao"].data[0, 0, 0] == 77  # occlusion is the red channel
 
 
-def test_base_colour_factor_tints_the_texture_and_alone_is_told(tmp_path):
+def test_base_colour_factor_tints_the_texture_or_is_the_colour_alone(tmp_path):
     g = textured_grid(color=(255, 255, 255))
     g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = [0.5, 1.0, 1.0, 1.0]
     _, maps, _ = _load(g.write(tmp_path / "tint.glb"))
     assert tuple(maps["color"].data[0, 0]) == (188, 255, 255)  # 0.5 in linear light is 188 in sRGB
     g = Gltf()
     g.mesh(g.primitive(material=g.material(pbrMetallicRoughness={"baseColorFactor": [0.8, 0.8, 0.8, 1]})))
-    _, maps, notices = _load(g.write(tmp_path / "factor.glb"))
-    assert "color" not in maps and any("baseColorFactor" in n for n in notices)
+    _, maps, _ = _load(g.write(tmp_path / "factor.glb"))
+    assert maps["color"].data.shape == (1, 1, 3) and tuple(maps["color"].data[0, 0]) == (231, 231, 231)
 
 
 def test_primitives_without_uvs_beside_ones_with_them_are_left_out_and_said(tmp_path):

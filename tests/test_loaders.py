@@ -25,7 +25,8 @@ def _raw_gltf_uvs(path):
 def test_real_head_counts_and_axes(lps_paths):
     mesh, embedded = load_mesh(lps_paths["mesh"], "bottom-left")
     assert mesh.vertex_count == 9279 and mesh.triangle_count == 17684
-    assert embedded == {}
+    # its material has no texture, only a base colour factor: a colour map of that one texel
+    assert list(embedded) == ["color"] and embedded["color"].data.shape == (1, 1, 3)
     lo, hi = mesh.bounds()
     np.testing.assert_allclose(hi, [4.276, 3.973, 2.590], atol=0.01)
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5)

@@ -75,21 +75,22 @@ def material_maps(gltf: GltfFile, material: dict | None, notices: list[str]) -> 
         maps[kind] = MapImage(kind, np.ascontiguousarray(data), space, f"{gltf.path} ({slot})")
     factor = gltf.numbers(pbr, "baseColorFactor", 4, f"{label}'s baseColorFactor", [1.0, 1.0, 1.0, 1.0])[:3]
     if not np.allclose(factor, 1.0):
-        if "color" in maps:
-            maps["color"] = _tinted(maps["color"], np.clip(factor, 0.0, 1.0))
-        else:  # a DCC's default material (Blender's grey, a bluish placeholder) is no skin colour
-            notices.append(f"{gltf.path}: {label}'s baseColorFactor without a baseColorTexture is not used as the "
-                           "skin's colour (give a colour map; dermis' neutral skin is used)")
+        # the factor alone is a colour map of one texel: the file's colour, as the spec means it (a colour
+        # map given beside the file replaces it)
+        maps["color"] = _tinted(maps.get("color"), np.clip(factor, 0.0, 1.0), gltf)
     for slot, why in NOT_READ.items():
         if isinstance((pbr if slot.startswith("metallic") else material).get(slot), dict):
             notices.append(f"{gltf.path}: {label}'s {slot} is not read ({why})")
     return maps
 
 
-def _tinted(color: MapImage, factor: np.ndarray) -> MapImage:
-    """The colour map times baseColorFactor (in linear light, as the spec multiplies)."""
+def _tinted(color: MapImage | None, factor: np.ndarray, gltf: GltfFile) -> MapImage:
+    """The colour map times baseColorFactor (in linear light, as the spec multiplies), or the factor alone."""
     from ..images import linear_to_srgb, srgb_to_linear
 
+    if color is None:
+        texel = np.rint(linear_to_srgb(factor) * 255.0).astype(np.uint8).reshape(1, 1, 3)
+        return MapImage("color", texel, "srgb", f"{gltf.path} (baseColorFactor)")
     linear = srgb_to_linear(color.data.astype(np.float32) / 255.0) * factor.astype(np.float32)
     data = np.rint(linear_to_srgb(linear) * 255.0).astype(np.uint8)
     return MapImage("color", data, "srgb", f"{color.source} x baseColorFactor")
