@@ -12,7 +12,7 @@ import pytest
 
 from dermis.errors import DermisError
 from dermis.scene.loaders import load_mesh
-from gltf_corpus import GRID_POSITIONS, GRID_TRIANGLES, GRID_UVS, Gltf, png_bytes, textured_grid
+from gltf_corpus import GRID_POSITIONS, GRID_UVS, Gltf, png_bytes, textured_grid
 
 
 def _load(path, **kwargs):
@@ -262,10 +262,32 @@ def test_the_tangents_made_follow_the_gltf_normal_map_convention(tmp_path):
 
 
 # --- refusals ------------------------------------------------------------------------------------
-def test_accessor_past_its_buffer_view(tmp_path):
+def _set(path, value):
+    """A patch of the textured grid's JSON: ``path`` (keys and list positions) set to ``value``."""
+    def patch(doc):
+        target = doc
+        for key in path[:-1]:
+            target = target[key]
+        target[path[-1]] = value
+    return patch
+
+
+@pytest.mark.parametrize("patch, needles", [
+    (_set(("accessors", 0, "count"), 12), ["accessor 0: 12 elements do not fit bufferView 1 (108 bytes)"]),
+    (_set(("meshes", 0, "primitives", 0, "extensions"), {"KHR_draco_mesh_compression": {"bufferView": 0}}),
+     ["mesh 'grid', primitive 0 is compressed with KHR_draco_mesh_compression"]),
+    (_set(("meshes", 0, "primitives"), [True]), ["mesh 'grid', primitive 0 is not an object"]),
+    (_set(("meshes", 0, "primitives", 0, "attributes", "POSITION"), 99), ["refers to accessor 99, which does not exist"]),
+    (_set(("nodes", 0, "children"), [0]), ["node 0 is its own ancestor"]),
+    (_set(("materials", 0, "normalTexture"), {"index": 0, "texCoord": 1}), ["texture coordinate sets [0, 1]"]),
+    (_set(("accessors", 0, "componentType"), 5130), ["accessor 0: componentType 5130 is not one of glTF's"]),
+    (_set(("textures", 0), {"extensions": {"KHR_texture_basisu": {"source": 0}}}), ["KHR_texture_basisu", "does not read"]),
+    (_set(("images",), [{"uri": "data:image/png;base64"}]), ["image 0: its data: URI has no ','"]),
+])
+def test_a_damaged_or_unreadable_document(tmp_path, patch, needles):
     g = textured_grid()
-    g.doc["accessors"][0]["count"] = 12
-    _refused(g.write(tmp_path / "a.glb"), "accessor 0: 12 elements do not fit bufferView 1 (108 bytes)")
+    patch(g.doc)
+    _refused(g.write(tmp_path / "a.glb"), *needles)
 
 
 def test_no_texcoord_0(tmp_path):
@@ -302,28 +324,10 @@ def test_required_extension_not_read(tmp_path, extension):
     _refused(g.write(tmp_path / "a.glb"), f"the file requires {extension}, which dermis does not read")
 
 
-def test_draco_primitive_named(tmp_path):
-    g = textured_grid()
-    g.doc["meshes"][0]["primitives"][0]["extensions"] = {"KHR_draco_mesh_compression": {"bufferView": 0}}
-    _refused(g.write(tmp_path / "a.glb"), "mesh 'grid', primitive 0 is compressed with KHR_draco_mesh_compression")
-
-
-def test_a_primitive_that_is_not_an_object(tmp_path):
-    g = textured_grid()
-    g.doc["meshes"][0]["primitives"] = [True]
-    _refused(g.write(tmp_path / "a.glb"), "mesh 'grid', primitive 0 is not an object")
-
-
 def test_an_index_past_the_vertices(tmp_path):
     g = textured_grid()
     g.doc["meshes"][0]["primitives"][0]["indices"] = g.accessor(np.array([[0], [1], [42]], np.uint16))
     _refused(g.write(tmp_path / "a.glb"), "index 42 is past its 9 vertices")
-
-
-def test_a_reference_to_nothing(tmp_path):
-    g = textured_grid()
-    g.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 99
-    _refused(g.write(tmp_path / "a.glb"), "refers to accessor 99, which does not exist")
 
 
 def test_gltf_1_is_refused_by_version(tmp_path):
@@ -332,36 +336,6 @@ def test_gltf_1_is_refused_by_version(tmp_path):
     path = tmp_path / "old.gltf"
     g.write(path, buffer="data")
     _refused(path, "the file is glTF 1.0; dermis reads glTF 2.0")
-
-
-def test_a_node_cycle(tmp_path):
-    g = textured_grid()
-    g.doc["nodes"][0]["children"] = [0]
-    _refused(g.write(tmp_path / "a.glb"), "node 0 is its own ancestor")
-
-
-def test_maps_on_two_uv_sets(tmp_path):
-    g = textured_grid()
-    g.doc["materials"][0]["normalTexture"] = {"index": 0, "texCoord": 1}
-    _refused(g.write(tmp_path / "a.glb"), "texture coordinate sets [0, 1]")
-
-
-def test_a_bad_component_type(tmp_path):
-    g = textured_grid()
-    g.doc["accessors"][0]["componentType"] = 5130
-    _refused(g.write(tmp_path / "a.glb"), "accessor 0: componentType 5130 is not one of glTF's")
-
-
-def test_a_basisu_texture(tmp_path):
-    g = textured_grid()
-    g.doc["textures"][0] = {"extensions": {"KHR_texture_basisu": {"source": 0}}}
-    _refused(g.write(tmp_path / "a.glb"), "KHR_texture_basisu", "does not read")
-
-
-def test_a_bad_data_uri(tmp_path):
-    g = textured_grid()
-    g.doc["images"] = [{"uri": "data:image/png;base64"}]
-    _refused(g.write(tmp_path / "a.glb"), "image 0: its data: URI has no ','")
 
 
 def test_an_image_that_is_not_one(tmp_path):

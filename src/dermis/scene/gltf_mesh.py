@@ -173,7 +173,10 @@ def texture_coordinates(gltf: GltfFile, material: dict | None, where: str) -> tu
 
 
 def apply_texture_transform(gltf: GltfFile, uv: np.ndarray, transform: dict | None, where: str) -> np.ndarray:
-    """KHR_texture_transform: uv' = translation x rotation x scale x (u, v, 1), the extension's order."""
+    """KHR_texture_transform: uv' = translation x rotation x scale x (u, v, 1), the extension's order. The
+    rotation is u' = cos u + sin v, v' = -sin u + cos v: what the extension's example (offset (0, 1), 90
+    degrees, scale 0.5: the lower-left quadrant) and Khronos' sample viewer do; its GLSL, read as GLSL's
+    column-major mat3, would turn the other way."""
     if not transform:
         return uv
     offset = gltf.numbers(transform, "offset", 2, where, [0.0, 0.0])
