@@ -271,6 +271,8 @@ LAYERS: tuple[Layer, ...] = (
     Layer("distance", "the distance from the eye to the surface, metres; 0 where nothing is (data)", data=True),
     Layer("uv", "the texture coordinate, u and v in red and green (data; at a silhouette a pixel whose centre "
                 "falls just off its triangle extrapolates a little past the mesh's range)", data=True),
+    Layer("albedo", "the diffuse reflectance the look shades with, linear: the colour map as the shader reads it "
+                    "(data; a face dataset's intrinsic albedo)", data=True),
     Layer("texture-space-irradiance", "§6: the diffuse light in UV space before the blur (skin turned away from the eye unlit)",
           texture_space=True),
     Layer("texture-space-blurred", "§6: the same after the spatially varying blur", texture_space=True),

@@ -42,9 +42,14 @@ from ..params import PARAMETERS, PIPELINES, PRESET_NAMES, SHADING_NAMES, TECHNIQ
 
 MODES = ("product", "zip", "random")
 FORMATS = ("png", "exr")
-DATA_CHANNELS = ("depth", "normal", "uv", "mask")
+# float channels of ID.data.exr (geometry, then the intrinsic layers), and the files beside each image
+DATA_CHANNELS = ("depth", "normal", "uv", "mask", "albedo", "diffuse", "specular", "shadow", "landmarks",
+                 "segmentation")
+EXR_CHANNELS = DATA_CHANNELS[:8]
 MAX_ITEMS = 1_000_000
-JOB_KEYS = ("scenes", "size", "format", "layers", "data", "seed", "sweep")
+JOB_KEYS = ("scenes", "size", "format", "layers", "data", "seed", "sweep", "olat")
+OLAT_KEYS = ("count", "intensity")
+MAX_OLAT = 1024
 _PARAMETERS = {p.name: p for p in PARAMETERS}
 _TECHNIQUES = {t.name for t in TECHNIQUES}
 _CHOICES = {"shading": SHADING_NAMES, "preset": PRESET_NAMES, "view": ("front", "left", "right", "back"),
@@ -80,6 +85,8 @@ class Job:
     mode: str = "product"
     count: int = 0
     axes: dict = field(default_factory=dict)
+    olat: int = 0  # lights of the OLAT layout per setting (batch.olat); 0: no OLAT
+    olat_intensity: float = 1.0
 
     def items(self) -> list[Item]:
         """Every item, scene by scene (so a worker keeps its renderer across them), deterministic."""
@@ -93,12 +100,16 @@ class Job:
         else:
             rng = random.Random(self.seed)
             combos = [tuple(_draw(rng, self.axes[n]) for n in names) for _ in range(self.count)]
-        if len(combos) * len(self.scenes) > MAX_ITEMS:
-            raise DermisError(f"the job makes {len(combos) * len(self.scenes):,} items; at most {MAX_ITEMS:,}")
+        lights = range(self.olat) if self.olat else [None]
+        if len(combos) * len(self.scenes) * len(lights) > MAX_ITEMS:
+            raise DermisError(f"the job makes {len(combos) * len(self.scenes) * len(lights):,} items; "
+                              f"at most {MAX_ITEMS:,}")
         out = []
         for scene in self.scenes:
             for combo in combos:
-                out.append(Item(scene, tuple(zip(names, combo)), len(out)))
+                for light in lights:
+                    settings = tuple(zip(names, combo)) + ((("olat", light),) if light is not None else ())
+                    out.append(Item(scene, settings, len(out)))
         return out
 
 
@@ -210,7 +221,8 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
     if mode == "zip" and len({len(v) for v in axes.values()}) > 1:
         raise DermisError(f"{where} sweep: a zip sweep needs every axis the same length "
                           f"({', '.join(f'{k}: {len(v)}' for k, v in axes.items())})")
-    job = Job(path, resolved, size, fmt, layers, channels, seed, mode, count, axes)
+    olat, olat_intensity = _olat(data.get("olat"), where)
+    job = Job(path, resolved, size, fmt, layers, channels, seed, mode, count, axes, olat, olat_intensity)
     if "environment" in axes:  # files, relative to the job
         job.axes["environment"] = [str((base / e).resolve()) for e in axes["environment"]]
         for e in job.axes["environment"]:
@@ -223,6 +235,19 @@ def parse_job(data: dict, path: Path | None = None) -> Job:
         for f in job.axes["look"]:
             read_look(f)
     return job
+
+
+def _olat(table, where: str) -> tuple[int, float]:
+    """``[olat] count = N`` (lights of the Fibonacci layout), ``intensity`` (each light's, default 1)."""
+    if table is None:
+        return 0, 1.0
+    if not isinstance(table, dict):
+        raise DermisError(f"{where} olat: expected a table, for example [olat] count = 156")
+    unknown = sorted(set(table) - set(OLAT_KEYS))
+    if unknown:
+        raise DermisError(f"{where} olat: unknown key(s) {', '.join(unknown)}; [olat] has {', '.join(OLAT_KEYS)}")
+    count = int(number(table.get("count", 156), f"{where} olat.count", 1, MAX_OLAT))
+    return count, number(table.get("intensity", 1.0), f"{where} olat.intensity", 0.0, 1e6)
 
 
 def read_job(path) -> Job:

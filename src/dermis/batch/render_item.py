@@ -9,7 +9,6 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 
 from ..errors import DermisError
 from ..settings import RenderSettings, layered_params, preset_lights
@@ -37,6 +36,9 @@ class ItemRenderer:
         self._scenes: dict = {}
         self._environments: dict = {}
         self._looks: dict = {}
+        from .olat import black_environment
+
+        self._black = black_environment()
 
     def _renderer(self, source: str):
         if source not in self._scenes:
@@ -103,6 +105,10 @@ class ItemRenderer:
             key = Light("directional", light_vector(azimuth, elevation), key.color,
                         settings.get("light.intensity", key.intensity), key.shadows, "camera")
             lights = (key, *lights[1:])
+        if "olat" in settings:  # one light of the layout, world space, no environment (batch.olat)
+            lights = (self._olat_light(settings["olat"]),)
+            params["ambient"], params["background"] = 0.0, (0.0, 0.0, 0.0)  # frames are summed: nothing constant
+            params.set_technique("rim", False)  # a light of its own, not the layout's: no OLAT frame has it
         renderer.scene.lights = lights
         renderer.scene.camera = (replace(base_camera, view=settings["view"]) if "view" in settings
                                  else base_camera)
@@ -115,15 +121,31 @@ class ItemRenderer:
                 raise DermisError("environment.rotation: the scene has no environment file to turn; sweep "
                                   "environment = [\"studio.hdr\"] beside it")
             renderer.set_environment(self._environment(source, settings.get("environment.rotation", 0.0)))
+        if "olat" in settings:
+            renderer.set_environment(self._black)
+        elif renderer.environment is self._black:
+            renderer.set_environment(self._scene_environment(scene))
         size = tuple(int(v) for v in settings.get("size", "x".join(map(str, self.job.size))).split("x"))
         return renderer, params, size, settings.get("pipeline", "single-pass")
 
+    def _olat_light(self, index: int):
+        from .olat import fibonacci_directions, olat_light
+
+        return olat_light(fibonacci_directions(self.job.olat)[index], intensity=self.job.olat_intensity)
+
+    def _scene_environment(self, scene):
+        from ..bake.environment import default_environment, load_environment
+
+        return load_environment(scene.environment) if scene.environment else default_environment()
+
     def _render(self, item: Item, row: dict) -> None:
         from ..output import write_image
+        from .item_outputs import annotations, write_data
 
         renderer, params, size, pipeline = self.prepare(item)
-        suffix = ".png" if self.job.format == "png" else ".exr"
-        encoding = "srgb" if self.job.format == "png" else "linear"
+        olat = "olat" in dict(item.settings)
+        linear = olat or self.job.format == "exr"  # OLAT frames are summed after: linear EXR whatever the format
+        suffix, encoding = (".exr", "linear") if linear else (".png", "srgb")
         folder = self.out_dir / "items"
         folder.mkdir(parents=True, exist_ok=True)
         frame = renderer.render(params, encoding=encoding, size=size, pipeline=pipeline)
@@ -133,59 +155,18 @@ class ItemRenderer:
             outputs[layer] = folder / f"{item.id}.{layer}{suffix}"
             write_image(outputs[layer], renderer.render(params, layer=layer, encoding=encoding, size=size,
                                                         pipeline=pipeline), PNG_COMPRESSION)
+        scene = renderer.scene
+        row.update(annotations(renderer, size, settings=dict(item.settings)))
         if self.job.data:
-            outputs["data"] = folder / f"{item.id}.data.exr"
-            write_data_exr(outputs["data"], self._data_channels(renderer, params, size, frame), self.job.data)
+            outputs.update(write_data(renderer, params, size, pipeline, frame, self.job.data,
+                                      folder / item.id, scene))
         row["outputs"] = {k: str(v.relative_to(self.out_dir)) for k, v in outputs.items()}
         row["hashes"] = {k: file_hash(v) for k, v in outputs.items()}
-
-    def _data_channels(self, renderer, params, size, frame) -> dict:
-        """depth (metres along the view axis), camera-space normal, uv, the skin mask (coverage)."""
-        camera = renderer.camera()
-        out = {}
-        mask = frame[..., 3].astype(np.float32)
-        if frame.dtype == np.uint8:
-            mask = mask / 255.0
-        out["mask"] = mask
-        view = camera.view_matrix()[:3, :3]  # world -> camera rotation
-        if "depth" in self.job.data:
-            distance = renderer.render(params, layer="distance", encoding="linear", size=size)[..., 0]
-            w, h = size
-            ty = np.tan(np.radians(camera.fov_y) / 2.0)
-            x = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * ty * w / h
-            y = (1.0 - (np.arange(h) + 0.5) / h * 2.0) * ty
-            cos_ray = 1.0 / np.sqrt(1.0 + x[None, :] ** 2 + y[:, None] ** 2)
-            out["depth"] = np.where(mask > 0, distance * cos_ray, 0.0).astype(np.float32)
-        if "normal" in self.job.data:
-            encoded = renderer.render(params, layer="normals", encoding="linear", size=size)[..., :3]
-            world = encoded * 2.0 - 1.0
-            out["normal"] = np.where(mask[..., None] > 0, world @ view.T, 0.0).astype(np.float32)
-        if "uv" in self.job.data:
-            out["uv"] = renderer.render(params, layer="uv", encoding="linear", size=size)[..., :2].astype(np.float32)
-        return out
 
     def close(self) -> None:
         for *_, renderer in self._scenes.values():
             renderer.release()
         self._scenes.clear()
-
-
-def write_data_exr(path, channels: dict, wanted) -> None:
-    """One multi-layer float EXR: depth.Z, normal.X/Y/Z, uv.U/V, mask.Y (what ``wanted`` names)."""
-    import OpenEXR
-
-    from ..images import atomic_path
-
-    layers = {}
-    names = {"depth": ("Z",), "normal": ("X", "Y", "Z"), "uv": ("U", "V"), "mask": ("Y",)}
-    for kind in wanted:
-        data = np.asarray(channels[kind], np.float32)
-        data = data[..., None] if data.ndim == 2 else data
-        for c, letter in enumerate(names[kind]):
-            layers[f"{kind}.{letter}"] = np.ascontiguousarray(data[..., c])
-    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
-    with atomic_path(path) as tmp:
-        OpenEXR.File(header, layers).write(str(tmp))
 
 
 def rasteriser_threads(workers: int) -> int:

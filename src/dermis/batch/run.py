@@ -25,7 +25,11 @@ from .job import Item, Job
 from .render_item import file_hash, rasteriser_threads
 
 MANIFEST = "manifest.jsonl"
+METADATA = "metadata.jsonl"  # in items/: a Hugging Face `datasets` imagefolder's, a row per image
 MAX_RETRIES = 2
+# items a worker renders before it is replaced by a fresh one, so the workers' memory stays flat however
+# long the batch (a GL driver and Python's allocator keep what they took; measured in docs/batch.md)
+ITEMS_PER_WORKER = 500
 
 
 @dataclass
@@ -93,20 +97,38 @@ def _append(manifest, row: dict) -> None:
     manifest.flush()
 
 
+def parse_shard(text: str) -> tuple[int, int]:
+    """``I/N`` (I from 0 to N - 1) as (I, N)."""
+    try:
+        index, count = (int(v) for v in str(text).split("/"))
+    except ValueError:
+        raise DermisError(f"--shard {text}: write it as I/N, for example 0/8 (I from 0 to N - 1)") from None
+    if not (count >= 1 and 0 <= index < count):
+        raise DermisError(f"--shard {text}: I must be 0 to N - 1 and N at least 1")
+    return index, count
+
+
+def in_shard(item: Item, shard: tuple[int, int] | None) -> bool:
+    """Whether ``item`` belongs to shard (I, N): by its id, so the N shards are disjoint, together the whole
+    job, and the same on every machine whatever the item order."""
+    return shard is None or int(item.id, 16) % shard[1] == shard[0]
+
+
 def run(job: Job, out_dir, *, workers: int = 1, ray_address: str | None = None, use_ray: bool = False,
-        progress=None) -> BatchResult:
-    """Render every item of ``job`` not done yet into ``out_dir``; ``progress(done, total, failed)`` is
-    called once before (with the items done by earlier runs) and as items finish. Returns this run's rows (the manifest holds every run's)."""
+        progress=None, shard: tuple[int, int] | None = None, items_per_worker: int = ITEMS_PER_WORKER) -> BatchResult:
+    """Render every item of ``job`` (of ``shard`` (I, N) alone, when given) not done yet into ``out_dir``;
+    ``progress(done, total, failed)`` is called once before (with the items done by earlier runs) and as
+    items finish. Returns this run's rows (the manifest holds every run's)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    items = job.items()
+    items = [item for item in job.items() if in_shard(item, shard)]
     done = done_items(out_dir)
     todo = [item for item in items if item.id not in done]
     result = BatchResult(skipped=len(items) - len(todo), manifest=out_dir / MANIFEST)
     if progress is not None:
         progress(result.skipped, len(items), 0)
     if not todo:
-        write_parquet(out_dir)
+        write_indexes(out_dir, job)
         return result
     with open(out_dir / MANIFEST, "a") as manifest:
         def finish(row):
@@ -120,12 +142,12 @@ def run(job: Job, out_dir, *, workers: int = 1, ray_address: str | None = None, 
 
             run_on_ray(job, out_dir, todo, workers, ray_address, finish)
         else:
-            _run_local(job, out_dir, todo, max(1, int(workers)), finish)
-    write_parquet(out_dir)
+            _run_local(job, out_dir, todo, max(1, int(workers)), finish, items_per_worker)
+    write_indexes(out_dir, job)
     return result
 
 
-def _run_local(job: Job, out_dir: Path, todo: list, workers: int, finish) -> None:
+def _run_local(job: Job, out_dir: Path, todo: list, workers: int, finish, items_per_worker: int) -> None:
     import multiprocessing
 
     threads = rasteriser_threads(workers)
@@ -135,7 +157,8 @@ def _run_local(job: Job, out_dir: Path, todo: list, workers: int, finish) -> Non
     while queue:
         finished_here = 0
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_init_worker, initargs=(job, str(out_dir), threads))
+                                   initializer=_init_worker, initargs=(job, str(out_dir), threads),
+                                   max_tasks_per_child=items_per_worker)
         pending = {}
         try:
             # keep each worker two items ahead; items stay in scene order, so a worker's next item is
@@ -193,6 +216,40 @@ def manifest_rows(out_dir) -> list:
             continue
         rows[row["id"]] = row
     return sorted(rows.values(), key=lambda r: r["index"])
+
+
+def write_indexes(out_dir, job: Job) -> None:
+    """What reads a finished batch besides the manifest: manifest.parquet, items/metadata.jsonl (a Hugging
+    Face imagefolder) and, where the job asks for face-parsing labels, labels.json."""
+    write_parquet(out_dir)
+    write_imagefolder_metadata(out_dir)
+    if "segmentation" in job.data:
+        from ..scene.face_labels import LABELS
+
+        from ..images import atomic_path
+
+        with atomic_path(Path(out_dir) / "labels.json") as tmp:
+            Path(tmp).write_text(json.dumps({"labels": [{"id": i, "name": n} for i, n in enumerate(LABELS)]},
+                                            indent=1) + "\n")
+
+
+def write_imagefolder_metadata(out_dir) -> Path | None:
+    """items/metadata.jsonl: one row per finished image, ``file_name`` (relative to items/) first, then the
+    manifest's fields (`datasets.load_dataset("imagefolder", data_dir=DIR + "/items")` reads it)."""
+    rows = [r for r in manifest_rows(out_dir) if r["status"] == "ok"]
+    if not rows:
+        return None
+    path = Path(out_dir) / "items" / METADATA
+    lines = []
+    for r in rows:
+        extra = {k: v for k, v in r.items() if k not in ("outputs", "hashes")}
+        files = {f"{name}_file": Path(rel).name for name, rel in r["outputs"].items() if name != "final"}
+        lines.append(json.dumps({"file_name": Path(r["outputs"]["final"]).name, **files, **extra}, sort_keys=False))
+    from ..images import atomic_path
+
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text("\n".join(lines) + "\n")
+    return path
 
 
 def write_parquet(out_dir) -> Path | None:

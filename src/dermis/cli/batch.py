@@ -19,16 +19,18 @@ def batch(
     use_ray: Annotated[bool, typer.Option("--ray", help="run on Ray instead of the local pool")] = False,
     ray_address: Annotated[Optional[str], typer.Option("--ray-address", help="with --ray: auto (a running cluster), ray://HOST:PORT, or none for a local Ray")] = None,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="print how many items and the first few; render nothing")] = False,
+    shard: Annotated[Optional[str], typer.Option("--shard", help="I/N: render the I-th of N disjoint parts of the job (by item id; a Slurm array, many machines)")] = None,
 ):
     """Render every item of a sweep (scenes x parameters, lights, looks, views, environments) with a
     manifest of what each was: resumable, failures recorded and skipped, the same job gives the same images."""
     from .. import batch as batch_api
-    from ..batch.run import check_workers
+    from ..batch.run import check_workers, in_shard, parse_shard
 
     try:
         job = batch_api.read_job(job_path)
         check_workers(workers)
-        items = job.items()
+        part = parse_shard(shard) if shard is not None else None
+        items = [item for item in job.items() if in_shard(item, part)]
         if dry_run:
             out.print(f"{job_path}: {len(items)} items ({len(job.scenes)} scene(s) x "
                       f"{len(items) // max(len(job.scenes), 1)} settings, {job.mode}), {job.size[0]}x{job.size[1]} {job.format}")
@@ -53,12 +55,9 @@ def batch(
                 bar.update(task, completed=done, rate=f"{rate:.2f}", failed=failed)
 
             result = batch_api.run(job, out_dir, workers=workers, use_ray=use_ray, ray_address=ray_address,
-                                   progress=progress)
+                                   progress=progress, shard=part)
     except DermisError as exc:
         raise fail(str(exc)) from None
-    except KeyboardInterrupt:
-        err.print(f"stopped; the manifest in {out_dir} holds what finished: run again to go on")
-        raise typer.Exit(130) from None
     failed = result.failed
     out.print(f"{len(result.rows) - len(failed)} rendered, {len(failed)} failed, {result.skipped} done before; "
               f"manifest {result.manifest}", soft_wrap=True)

@@ -47,7 +47,7 @@ void write_skin(SurfacePoint s, SkinPixel p, LightVisibility vis, SkinLayers lay
 #else
     vec3 shown = select_layer(layer_index(), color, layers.diffuse, layers.specular, layers.perspiration, layers.sss,
                               layers.translucency, layers.rim, p.occlusion, layers.shadow, p.N,
-                              distance / u_scene.x, p.uv);
+                              distance / u_scene.x, p.uv, p.albedo);
     vec4 aux = vec4(glow_mask, 0.0, 0.0, 1.0);
 #ifdef SEPARABLE_SSS
     // the passes blur the diffuse light and the light through thin skin (it scatters too) and add the
