@@ -205,3 +205,28 @@ def test_two_shards_fill_one_folder_and_the_indexes_load(tmp_path):
     records = [json.loads(line) for line in lines]
     assert len(records) == 4 and all((out / "items" / r["file_name"]).is_file() for r in records)
     assert list(records[0])[0] == "file_name" and "camera_intrinsics" in records[0]
+
+
+def test_olat_frames_rebuild_an_environments_light(ctx):
+    """The physical look lit by the default environment alone, and the same rebuilt from 64 OLAT frames
+    weighted by the environment's radiance over each light's cell: measured 10.4 % mean absolute error over
+    the head (the frames' lights cast shadows where the environment's light has ambient occlusion, and
+    64 lights make the highlights a few dots), the means within 2 % per channel. (The paper's look
+    art-directs its environment light, dimmer and flatter than the lamps: it is not rebuilt.)"""
+    from dermis.bake.environment import default_environment
+    from dermis.batch.job import Item
+    from dermis.batch.olat import environment_weights, fibonacci_directions
+
+    count = 64
+    worker, frames = _olat_frames(ctx, count, 64)
+    weights = environment_weights(default_environment().radiance, fibonacci_directions(count))
+    rebuilt = sum(frames[i] * weights[i] for i in range(count))
+    renderer, params, size, _ = worker.prepare(Item("default", (("shading", "physical"),), 0))
+    renderer.scene.lights = ()
+    params["background"] = (0.0, 0.0, 0.0)
+    image = renderer.render(params, encoding="linear", size=size).astype(np.float64)
+    worker.close()
+    head = image[..., 3] > 0.99
+    lit = image[..., :3]
+    assert np.abs(rebuilt - lit)[head].mean() / lit[head].mean() < 0.13
+    np.testing.assert_allclose(rebuilt[head].mean(0) / lit[head].mean(0), 1.0, atol=0.04)
