@@ -195,7 +195,7 @@ def test_shards_are_disjoint_and_together_the_job(tmp_path):
             parse_shard(bad)
 
 
-def test_two_shards_fill_one_folder_and_the_indexes_load(tmp_path):
+def test_two_shards_fill_one_folder_and_the_indexes_load(tmp_path, monkeypatch):
     job = _job(tmp_path, '[sweep.axes]\n"light.azimuth" = [0, 40, 80, 120]\n')
     out = tmp_path / "out"
     first = run(job, out, shard=(0, 2))
@@ -205,6 +205,16 @@ def test_two_shards_fill_one_folder_and_the_indexes_load(tmp_path):
     records = [json.loads(line) for line in lines]
     assert len(records) == 4 and all((out / "items" / r["file_name"]).is_file() for r in records)
     assert list(records[0])[0] == "file_name" and "camera_intrinsics" in records[0]
+    import pandas as pd
+
+    frame = pd.read_json(out / "manifest.jsonl", lines=True)
+    assert len(frame) == 4 and np.array(frame["camera_intrinsics"][0]).shape == (3, 3)
+    monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")  # a folder on disk: nothing to fetch
+    monkeypatch.setenv("HF_HOME", str(tmp_path / "hf"))
+    import datasets
+
+    images = datasets.load_dataset("imagefolder", data_dir=str(out / "items"), split="train")
+    assert images.num_rows == 4 and images[0]["image"].size == (96, 96) and len(images[0]["lights"]) == 3
 
 
 def test_olat_frames_rebuild_an_environments_light(ctx):
