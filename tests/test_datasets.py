@@ -30,8 +30,8 @@ def _read_data(path: Path) -> dict:
     return out
 
 
-def _job(tmp_path, body: str):
-    text = 'scenes = ["default"]\nsize = "96x96"\n' + body
+def _job(tmp_path, body: str, size: str = "96x96"):
+    text = f'scenes = ["default"]\nsize = "{size}"\n' + body
     path = tmp_path / "job.toml"
     path.write_text(text)
     from dermis.batch import read_job
@@ -240,3 +240,78 @@ def test_olat_frames_rebuild_an_environments_light(ctx):
     lit = image[..., :3]
     assert np.abs(rebuilt - lit)[head].mean() / lit[head].mean() < 0.13
     np.testing.assert_allclose(rebuilt[head].mean(0) / lit[head].mean(0), 1.0, atol=0.04)
+
+
+# --- landmarks and face-parsing labels -----------------------------------------------------------------
+@pytest.fixture(scope="module")
+def annotated(tmp_path_factory):
+    """The default head from the front and turned 75 degrees, with landmarks and labels."""
+    tmp_path = tmp_path_factory.mktemp("annotated")
+    job = _job(tmp_path, 'data = ["landmarks", "segmentation", "mask"]\n[sweep.axes]\n"camera.azimuth" = [0, 75]\n',
+               size="160x160")
+    out = tmp_path / "out"
+    result = run(job, out)
+    assert not result.failed, result.failed
+    return out, sorted(result.rows, key=lambda r: r["index"])
+
+
+def _marks(out, row) -> dict:
+    return {p["name"]: p for p in json.loads((out / row["outputs"]["landmarks"]).read_text())["landmarks"]}
+
+
+def test_landmarks_beside_each_image_project_and_hide_as_the_head_does(annotated):
+    from dermis.scene.landmarks import landmark_positions
+    from dermis.scene.scene import load_scene
+
+    out, (front, turned) = annotated
+    scene = load_scene(None)
+    marks = _marks(out, front)
+    assert len(marks) >= 30 and list(marks) == [lm.name for lm in scene.landmarks]
+    xyz = np.array([m["xyz"] for m in marks.values()])
+    np.testing.assert_allclose(xyz, landmark_positions(scene.mesh, scene.landmarks), atol=1e-9)
+    xy, _ = project(xyz, _camera_of(front), front["camera_size"])
+    np.testing.assert_allclose(np.array([m["xy"] for m in marks.values()]), xy, atol=1e-6)
+    for name in ("nose_tip", "left_mouth_corner", "right_mouth_corner", "left_eye_inner_corner",
+                 "right_eye_outer_corner", "chin_front"):
+        assert marks[name]["visible"], name
+    # turned: the camera orbits to one side, so one ear is seen and the other hidden behind the head
+    turned_marks = _marks(out, turned)
+    ears = [turned_marks[f"{side}_ear_lobe"]["visible"] for side in ("left", "right")]
+    assert sorted(ears) == [False, True], ears
+    assert sum(m["visible"] for m in turned_marks.values()) < sum(m["visible"] for m in marks.values())
+
+
+def test_face_parsing_labels_lie_on_the_regions(annotated):
+    from PIL import Image
+
+    from dermis.scene.face_labels import LABEL_IDS, LABELS
+
+    out, (front, _) = annotated
+    labels = np.asarray(Image.open(out / front["outputs"]["segmentation"]))
+    names = json.loads((out / "labels.json").read_text())["labels"]
+    assert [n["name"] for n in names] == list(LABELS)
+    present = {LABELS[i] for i in np.unique(labels)}
+    assert {"background", "skin", "lips", "nose", "eyes", "brows", "ears"} <= present, present
+    marks = _marks(out, front)
+    lips = np.argwhere(labels == LABEL_IDS["lips"])[:, ::-1] + 0.5  # (x, y) pixel centres
+    corners = np.array([marks[f"{side}_mouth_corner"]["xy"] for side in ("left", "right")])
+    assert np.linalg.norm(lips.mean(0) - corners.mean(0)) < 4.0  # pixels: the lips sit between the corners
+    assert lips[:, 0].min() >= corners[:, 0].min() - 3 and lips[:, 0].max() <= corners[:, 0].max() + 3
+    nose = np.argwhere(labels == LABEL_IDS["nose"])[:, ::-1] + 0.5
+    assert np.linalg.norm(nose - np.array(marks["nose_tip"]["xy"]), axis=1).min() < 2.0
+
+
+def test_a_scan_without_a_label_texture_takes_its_baked_masks(tmp_path, head_files):
+    """The default head as files (a scene with ear and nose masks, no labels): skin, ears, nose."""
+    from PIL import Image
+
+    from dermis.scene.face_labels import LABEL_IDS
+
+    job_file = tmp_path / "job.toml"
+    job_file.write_text(f'scenes = ["{head_files["scene"]}"]\nsize = "96x96"\ndata = ["segmentation"]\n'
+                        '[sweep.axes]\n"camera.azimuth" = [30]\n')
+    from dermis.batch import read_job
+
+    result = run(read_job(job_file), tmp_path / "out")
+    labels = np.asarray(Image.open(tmp_path / "out" / result.rows[0]["outputs"]["segmentation"]))
+    assert set(np.unique(labels)) == {0, LABEL_IDS["skin"], LABEL_IDS["ears"], LABEL_IDS["nose"]}

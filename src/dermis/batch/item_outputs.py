@@ -55,12 +55,35 @@ def write_data(renderer, params, size, pipeline, frame, wanted, stem: Path, scen
                                     layer("distance")[..., 0], scene.units_per_meter)
         outputs["landmarks"] = Path(f"{stem}.landmarks.json")
         _write_json(outputs["landmarks"], {"landmarks": rows})
-    if "segmentation" in wanted and getattr(scene, "labels", None) is not None:
+    labels = scene_labels(scene) if "segmentation" in wanted else None
+    if labels is not None:
         from ..images import write_png
 
         outputs["segmentation"] = Path(f"{stem}.segmentation.png")
-        write_png(outputs["segmentation"], ann.label_map(layer("uv"), mask, scene.labels.data)[..., None], 1)
+        write_png(outputs["segmentation"], ann.label_map(layer("uv"), mask, labels)[..., None], 1)
     return outputs
+
+
+def scene_labels(scene) -> np.ndarray | None:
+    """The scene's UV-space label ids: its label texture, else what its baked ear and nose masks say (skin
+    everywhere else: `dermis bake masks`), else none (the item has no segmentation)."""
+    from ..scene.face_labels import LABEL_IDS
+
+    if getattr(scene, "labels", None) is not None:
+        return scene.labels.data
+    masks = [(kind, name) for kind, name in (("ear-mask", "ears"), ("nose-mask", "nose")) if kind in scene.maps]
+    if not masks:
+        return None
+    size = max(scene.maps[kind].data.shape[:2] for kind, _ in masks)
+    ids = np.full((*size, 1), LABEL_IDS["skin"], np.uint8)
+    for kind, name in masks:
+        data = scene.maps[kind].data[..., :1]
+        if data.shape[:2] != size:  # masks of another size: nearest texel
+            rows = np.arange(size[0]) * data.shape[0] // size[0]
+            cols = np.arange(size[1]) * data.shape[1] // size[1]
+            data = data[rows][:, cols]
+        ids[data >= (128 if data.dtype == np.uint8 else 0.5)] = LABEL_IDS[name]
+    return ids
 
 
 def _layers(renderer, params, size, pipeline):
