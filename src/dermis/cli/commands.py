@@ -9,6 +9,7 @@ from .batch import batch
 from .bench import bench
 from .common import OneLineUsageErrors
 from .info import info
+from .landmarks import landmarks
 from .profile import profile
 from .reference import compare, reference
 from .render import render
@@ -30,3 +31,4 @@ app.command()(bench)
 app.command()(batch)
 app.command()(profile)
 app.command()(view)
+app.command()(landmarks)

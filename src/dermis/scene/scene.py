@@ -11,6 +11,8 @@ Scene file::
     double_sided = false              # draw back faces too (default: the glTF material's doubleSided)
     environment = "studio.hdr"        # environment light: an equirectangular .hdr/.exr or a baked
                                       # environment folder, relative to this file; none: the procedural studio
+    landmarks = "head-landmarks.json" # named points on the mesh (dermis.scene.landmarks), relative to this file
+    labels = "head-labels.png"        # face-parsing ids in UV space, 8-bit grey (dermis.scene.face_labels)
     [maps]
     color = "Map-COL.jpg"                                  # colour space: the kind's default
     specular = { path = "Map-SPEC.jpg", color_space = "srgb" }
@@ -66,6 +68,10 @@ class Scene:
     # (N, 3) float32 positions and (M, 3) triangle indices each; the path tracer sees them too
     occluders: tuple = ()  # of (positions, indices) pairs
     settings: SceneSettings = field(default_factory=SceneSettings)  # its own layers, for dermis.settings
+    landmarks: tuple = ()  # of dermis.scene.landmarks.Landmark, on ``mesh``
+    # face-parsing ids (dermis.scene.face_labels.LABELS) in UV space, (H, W, 1) uint8; read on the CPU only,
+    # never a texture: not a map kind
+    labels: MapImage | None = None
 
 
 def missing_map_notices(maps: dict, params: Params) -> list[str]:
@@ -103,6 +109,29 @@ def _skin_params(settings: dict, notices: list[str]) -> dict:
     return {"mean_free_path_mm": kept, **params}
 
 
+def _default_head_annotations() -> dict:
+    """The default head's own landmarks and label map (both from dermis' disk cache after the first time)."""
+    from .default_head_landmarks import default_head_landmarks
+    from .face_labels import default_head_label_map
+
+    return {"landmarks": default_head_landmarks(),
+            "labels": MapImage("labels", default_head_label_map(), "linear", "procedural default head")}
+
+
+def _scene_annotations(settings: dict, mesh: Mesh) -> dict:
+    """The landmarks and labels a scene file names, read and checked against its mesh."""
+    found = {}
+    if "landmarks" in settings:
+        from .landmarks import read_landmarks
+
+        found["landmarks"] = read_landmarks(settings["landmarks"], mesh)
+    if "labels" in settings:
+        from .face_labels import read_label_map
+
+        found["labels"] = read_label_map(settings["labels"])
+    return found
+
+
 def load_scene(
     source: str | Path | None = None,
     *,
@@ -126,8 +155,8 @@ def load_scene(
     lights and its values lie under everything the scene file says.
     ``environment`` (an .hdr/.exr or a baked environment folder) is checked to exist here and
     loaded by the renderer. ``confine``: a folder that every file a scene file names (its mesh, maps,
-    environment, and the files a glTF or OBJ refers to) must resolve inside, for scene files from
-    someone else; the caller's own arguments (``source``, ``maps``, ``environment``) are not confined.
+    environment, landmarks, labels, and the files a glTF or OBJ refers to) must resolve inside, for scene
+    files from someone else; the caller's own arguments (``source``, ``maps``, ``environment``) are not confined.
     ``shading`` names a look (params.SHADINGS: ``paper``, the default, or ``physical``); it overrides a
     scene file's ``shading``, and a scene file's [techniques] override both. ``look`` is a look file
     (dermis.look), applied after everything a scene file says (a scene file's own ``look`` comes before
@@ -165,6 +194,7 @@ def load_scene(
         raise DermisError(f"{settings['environment']}: environment not found "
                           "(give an equirectangular .hdr/.exr or a baked environment folder)")
 
+    annotations: dict = {}
     if mesh_path is None:
         from .default_head import default_head
 
@@ -173,6 +203,7 @@ def load_scene(
         mesh, embedded = default_head()
         scene_units = 1.0  # the default head is modelled in metres
         label = "default head"
+        annotations = _default_head_annotations()
     else:
         mesh_confine = confine if mesh_path is not source else None
         mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices, confine=mesh_confine)
@@ -185,6 +216,7 @@ def load_scene(
     if "double_sided" in settings:
         mesh = replace(mesh, double_sided=settings["double_sided"])
 
+    annotations.update(_scene_annotations(settings, mesh))
     loaded = dict(embedded)
     for request in settings["maps"] + list(maps or []):
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
@@ -211,4 +243,6 @@ def load_scene(
         environment=settings.get("environment"),
         skin=settings.get("skin", DEFAULT_SKIN),
         settings=own,
+        landmarks=annotations.get("landmarks", ()),
+        labels=annotations.get("labels"),
     )

@@ -25,7 +25,7 @@ from .units import check_units
 MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
 
 TOP_KEYS = ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
-            "params", "techniques", "skin", "shading", "look")
+            "params", "techniques", "skin", "shading", "look", "landmarks", "labels")
 CAMERA_KEYS = ("view", "fov", "position", "target")
 LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "shadows", "space")
 MAP_KEYS = ("path", "color_space")
@@ -107,6 +107,9 @@ def scene_file_settings(path: Path, confine=None) -> dict:
         settings["double_sided"] = boolean(data["double_sided"], where("double_sided"))
     if "environment" in data:
         settings["environment"] = file_path(data["environment"], base, where("environment"), confine)
+    for key in ("landmarks", "labels"):  # read once the mesh is (landmarks index its triangles)
+        if key in data:
+            settings[key] = file_path(data[key], base, where(key), confine)
     maps = []
     for kind, entry in table(data.get("maps", {}), where("maps")).items():
         here = where(f"maps.{kind[:40]}")
