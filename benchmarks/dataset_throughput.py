@@ -151,7 +151,7 @@ def main() -> None:
               "machine": "the development machine: 2 x86-64 cores, no GPU, Mesa llvmpipe (LLVM 15, 256-bit) through EGL",
               "note": "items/s over a whole run (workers' start included); pyrender: its plain PBR frame, one light, "
                       "read back and written as PNG; dermis: every default technique of the look drawn",
-              "throughput": rows}
+              "items": args.items, "throughput": rows}
     if args.memory:
         record["memory"] = memory_profile(args.memory)
         print(json.dumps(record["memory"]), flush=True)

@@ -393,6 +393,7 @@ REFERENCES = ROOT / "src" / "dermis" / "reference" / "stored"
 GENERATED = (
     ("docs/accuracy.md", None, "accuracy.md"),
     ("docs/performance.md", None, "performance.md"),
+    ("docs/datasets.md", None, "datasets.md"),
     ("README.md", "## Accuracy against a path tracer", "README-accuracy.md"),
     ("README.md", "## Speed", "README-speed.md"),
 )
@@ -567,12 +568,15 @@ def optics_numbers() -> Record:
 def namespace() -> dict:
     """Everything a template's ``{{ expression }}`` sees."""
     from dermis.reference import compare, scenes
+    from dermis.scene import face_labels
+    from dermis.scene.default_head_landmarks import default_head_landmarks
     from dermis.viewer.adaptive import DEFAULT_TARGET_FPS
 
     A = load_accuracy()
     ns = {"A": A, "M": load_measurements(), "O": optics_numbers(), "num": num, "span": span, "rmse_span": rmse_span, "rm": rm, "pct": pct,
           "ratios": ratios, "median": statistics.median, "references_kb": references_kb,
           "DEFAULT_TARGET_FPS": DEFAULT_TARGET_FPS,
+          "LABELS": face_labels.LABELS, "DEFAULT_LANDMARKS": [lm.name for lm in default_head_landmarks()],
           "SHAPES": scenes.SHAPES, "LIGHTINGS": scenes.LIGHTINGS, "MODES": compare.MODE_NAMES,
           # the paper's modes, and the skin's own optics term by term, the diffusion passes and the look whole
           "PAPER_MODES": compare.MODE_NAMES[:compare.MODE_NAMES.index("texture-space") + 1],

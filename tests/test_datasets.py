@@ -315,3 +315,12 @@ def test_a_scan_without_a_label_texture_takes_its_baked_masks(tmp_path, head_fil
     result = run(read_job(job_file), tmp_path / "out")
     labels = np.asarray(Image.open(tmp_path / "out" / result.rows[0]["outputs"]["segmentation"]))
     assert set(np.unique(labels)) == {0, LABEL_IDS["skin"], LABEL_IDS["ears"], LABEL_IDS["nose"]}
+
+
+def test_every_entry_is_the_same_bytes_whatever_the_worker_count(tmp_path):
+    job = _job(tmp_path, 'data = ["landmarks", "segmentation", "depth", "albedo", "diffuse", "specular"]\n'
+                         '[sweep]\nmode = "random"\ncount = 4\n[sweep.axes]\n"camera.azimuth" = { min = -40, max = 40 }\n'
+                         '"light.azimuth" = { min = -90, max = 90 }\n')
+    one = {r["id"]: r["hashes"] for r in run(job, tmp_path / "one", workers=1).rows}
+    two = {r["id"]: r["hashes"] for r in run(job, tmp_path / "two", workers=2).rows}
+    assert one == two and all(set(h) == {"final", "data", "landmarks", "segmentation"} for h in one.values())
