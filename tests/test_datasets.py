@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dermis.batch import parse_job, run
+from dermis.batch import manifest_rows, parse_job, run
 from dermis.batch.annotations import project
 from dermis.batch.run import in_shard, parse_shard
 from dermis.errors import DermisError
@@ -49,7 +49,8 @@ def finished(tmp_path_factory):
     out = tmp_path / "out"
     result = run(job, out, workers=1)
     assert not result.failed, result.failed
-    return out, {r["id"]: r for r in result.rows}
+    assert "camera_intrinsics" not in result.rows[0]  # the manifest holds the camera, the run's rows do not
+    return out, {r["id"]: r for r in manifest_rows(out)}
 
 
 def test_the_camera_projects_the_mesh_where_the_renderer_drew_it(finished):

@@ -118,7 +118,8 @@ def _channel(name: str, renderer, layer, mask, size) -> np.ndarray:
     if name in ("albedo", "shadow"):
         return np.where(covered, layer(name)[..., :3], 0.0)
     specular = sum(layer(n)[..., :3] for n in SPECULAR_LAYERS)
-    return specular if name == "specular" else layer("final")[..., :3] - specular
+    part = specular if name == "specular" else layer("final")[..., :3] - specular
+    return np.where(covered, part, 0.0)  # the background belongs to neither
 
 
 def write_data_exr(path, channels: dict, wanted) -> None:

@@ -32,9 +32,15 @@ MAX_RETRIES = 2
 ITEMS_PER_WORKER = 500
 
 
+# a row's fields that only the manifest keeps: the camera, the lights, the environment (kept in memory for
+# every item they grew a long batch's main process by about 10 MB a thousand items)
+MANIFEST_ONLY = ("camera_intrinsics", "camera_world_to_camera", "camera_world_to_camera_opengl", "camera_size",
+                 "lights", "environment", "olat")
+
+
 @dataclass
 class BatchResult:
-    rows: list = field(default_factory=list)  # this run's rows, in completion order
+    rows: list = field(default_factory=list)  # this run's rows, in completion order, without MANIFEST_ONLY
     skipped: int = 0  # items a previous run had done
     manifest: Path | None = None
 
@@ -133,7 +139,7 @@ def run(job: Job, out_dir, *, workers: int = 1, ray_address: str | None = None, 
     with open(out_dir / MANIFEST, "a") as manifest:
         def finish(row):
             _append(manifest, row)
-            result.rows.append(row)
+            result.rows.append({k: v for k, v in row.items() if k not in MANIFEST_ONLY})
             if progress is not None:
                 progress(len(result.rows) + result.skipped, len(items), len(result.failed))
 
