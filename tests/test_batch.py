@@ -41,8 +41,10 @@ def test_sweeps_expand_deterministically(tmp_path):
     assert [i.id for i in other] != [i.id for i in a]
     for item in a:
         assert 0.0 <= item.setting("set.sss_intensity") <= 1.0
-    jobs = {p.name: read_job(p) for p in (ROOT / "examples").glob("*.toml") if p.name != "lee-perry-smith.toml"}
+    # every example but the scan's scene files is a job
+    jobs = {p.name: read_job(p) for p in (ROOT / "examples").glob("*.toml") if not p.name.startswith("lee-perry-smith")}
     assert len(jobs["relighting.toml"].items()) == 144 and len(jobs["parameter-study.toml"].items()) == 16
+    assert len(jobs["face-dataset.toml"].items()) == 1000
 
 
 @pytest.mark.parametrize("data, message", [

@@ -253,7 +253,7 @@ def annotated(tmp_path_factory):
     out = tmp_path / "out"
     result = run(job, out)
     assert not result.failed, result.failed
-    return out, sorted(result.rows, key=lambda r: r["index"])
+    return out, manifest_rows(out)
 
 
 def _marks(out, row) -> dict:

@@ -112,7 +112,7 @@ class Shift:
 def test_the_panel_says_where_the_albedo_comes_from(fresh):
     from dermis.viewer.panel import albedo_source
 
-    assert ("scene", "albedo") in fresh.panel.drawn
+    assert ("scene", "albedo-source") in fresh.panel.drawn
     scene = fresh.renderer.scene
     assert albedo_source(scene).startswith("albedo: the colour map (")
     bare = replace(scene, maps={k: m for k, m in scene.maps.items() if k != "color"})

@@ -17,6 +17,8 @@ from ..images import linear_to_srgb
 CPU_MIP_LIMIT = 1024  # px on the longer side: up to here NumPy's chain is quicker than llvmpipe's first blit
 
 _SRGB_DECODE = None
+_ENCODE_STEPS = 1 << 16  # linear steps of the encoding table: under a tenth of an 8-bit level apart near black
+_SRGB_ENCODE = None
 
 
 def _srgb_decode_table() -> np.ndarray:
@@ -25,6 +27,16 @@ def _srgb_decode_table() -> np.ndarray:
         x = np.arange(256, dtype=np.float64) / 255.0
         _SRGB_DECODE = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4).astype(np.float32)
     return _SRGB_DECODE
+
+
+def _srgb_encode(linear: np.ndarray) -> np.ndarray:
+    """Linear [0, 1] to 8-bit sRGB through a table (the power function is the slow part of a chain)."""
+    global _SRGB_ENCODE
+    if _SRGB_ENCODE is None:
+        table = linear_to_srgb(np.linspace(0.0, 1.0, _ENCODE_STEPS))
+        _SRGB_ENCODE = np.rint(table * 255.0).astype(np.uint8)
+    index = np.rint(np.clip(linear, 0.0, 1.0) * (_ENCODE_STEPS - 1)).astype(np.int32)
+    return _SRGB_ENCODE[index]
 
 
 def _halve(x: np.ndarray) -> np.ndarray:
@@ -49,9 +61,10 @@ def mip_chain(data: np.ndarray, srgb: bool) -> list[np.ndarray]:
     levels = []
     while max(values.shape[:2]) > 1:
         values = _halve(values)
-        if data.dtype == np.uint8:
-            encoded = linear_to_srgb(values) if srgb else np.clip(values, 0.0, 1.0)
-            levels.append(np.rint(encoded * 255.0).astype(np.uint8))
+        if data.dtype == np.uint8 and srgb:
+            levels.append(_srgb_encode(values))
+        elif data.dtype == np.uint8:
+            levels.append(np.rint(np.clip(values, 0.0, 1.0) * 255.0).astype(np.uint8))
         else:
             levels.append(values.astype(data.dtype))
     return levels

@@ -33,7 +33,9 @@ Scene file::
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
+from typing import Callable
 
 from ..errors import DermisError
 from ..look import read_look
@@ -68,10 +70,25 @@ class Scene:
     # (N, 3) float32 positions and (M, 3) triangle indices each; the path tracer sees them too
     occluders: tuple = ()  # of (positions, indices) pairs
     settings: SceneSettings = field(default_factory=SceneSettings)  # its own layers, for dermis.settings
-    landmarks: tuple = ()  # of dermis.scene.landmarks.Landmark, on ``mesh``
-    # face-parsing ids (dermis.scene.face_labels.LABELS) in UV space, (H, W, 1) uint8; read on the CPU only,
-    # never a texture: not a map kind
-    labels: MapImage | None = None
+    # what gives the scene's landmarks and labels, {"landmarks": ..., "labels": ...}: called when one of them
+    # is first asked for (a render never does; the default head's take seconds the first time on a machine)
+    annotations: Callable[[], dict] | None = None
+
+    @cached_property
+    def landmarks(self) -> tuple:
+        """Of dermis.scene.landmarks.Landmark, on ``mesh``."""
+        return self._annotations().get("landmarks", ())
+
+    @cached_property
+    def labels(self) -> MapImage | None:
+        """Face-parsing ids (dermis.scene.face_labels.LABELS) in UV space, (H, W, 1) uint8; read on the CPU
+        only, never a texture: not a map kind."""
+        return self._annotations().get("labels")
+
+    def _annotations(self) -> dict:
+        if "_annotation_values" not in self.__dict__:
+            self.__dict__["_annotation_values"] = self.annotations() if self.annotations else {}
+        return self.__dict__["_annotation_values"]
 
 
 def missing_map_notices(maps: dict, params: Params) -> list[str]:
@@ -194,7 +211,7 @@ def load_scene(
         raise DermisError(f"{settings['environment']}: environment not found "
                           "(give an equirectangular .hdr/.exr or a baked environment folder)")
 
-    annotations: dict = {}
+    default_annotations = dict
     if mesh_path is None:
         from .default_head import default_head
 
@@ -203,7 +220,7 @@ def load_scene(
         mesh, embedded = default_head()
         scene_units = 1.0  # the default head is modelled in metres
         label = "default head"
-        annotations = _default_head_annotations()
+        default_annotations = _default_head_annotations
     else:
         mesh_confine = confine if mesh_path is not source else None
         mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices, confine=mesh_confine)
@@ -216,7 +233,7 @@ def load_scene(
     if "double_sided" in settings:
         mesh = replace(mesh, double_sided=settings["double_sided"])
 
-    annotations.update(_scene_annotations(settings, mesh))
+    given = _scene_annotations(settings, mesh)  # read and checked now, where they enter
     loaded = dict(embedded)
     for request in settings["maps"] + list(maps or []):
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
@@ -243,6 +260,5 @@ def load_scene(
         environment=settings.get("environment"),
         skin=settings.get("skin", DEFAULT_SKIN),
         settings=own,
-        landmarks=annotations.get("landmarks", ()),
-        labels=annotations.get("labels"),
+        annotations=lambda: {**default_annotations(), **given},
     )

@@ -406,7 +406,7 @@ class Panel:
             return
         imgui.text_wrapped(f"scene: {v.renderer.scene.source}")
         imgui.text_wrapped(albedo_source(v.renderer.scene))
-        self._record("scene", "albedo")
+        self._record("scene", "albedo-source")
         _, self.path_text = imgui.input_text("path", self.path_text)
         if imgui.is_item_hovered():
             imgui.set_tooltip("a mesh (.glb/.gltf/.obj) or a scene file (.toml); empty: the default head")
