@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import annotations as ann
+from .annotations import camera_record, label_map, landmark_records, lights_record
 from .job import EXR_CHANNELS
 
 # EXR channel letters of each data entry
@@ -24,8 +24,8 @@ SPECULAR_LAYERS = ("specular", "perspiration")
 def annotations(renderer, size, settings: dict) -> dict:
     """The row's camera (OpenCV K and extrinsics, and OpenGL's view), lights (world space) and environment."""
     camera = renderer.camera()
-    record = ann.camera_record(camera, size)
-    record["lights"] = ann.lights_record(renderer.scene.lights, camera)
+    record = camera_record(camera, size)
+    record["lights"] = lights_record(renderer.scene.lights, camera)
     if "olat" in settings:
         record["environment"] = None
         record["olat"] = {"index": int(settings["olat"]), **record["lights"][0]}
@@ -51,7 +51,7 @@ def write_data(renderer, params, size, pipeline, frame, wanted, stem: Path, scen
         from ..scene.landmarks import landmark_positions
 
         points = landmark_positions(scene.mesh, scene.landmarks)
-        rows = ann.landmark_records([lm.name for lm in scene.landmarks], points, renderer.camera(), size,
+        rows = landmark_records([lm.name for lm in scene.landmarks], points, renderer.camera(), size,
                                     layer("distance")[..., 0], scene.units_per_meter)
         outputs["landmarks"] = Path(f"{stem}.landmarks.json")
         _write_json(outputs["landmarks"], {"landmarks": rows})
@@ -60,7 +60,7 @@ def write_data(renderer, params, size, pipeline, frame, wanted, stem: Path, scen
         from ..images import write_png
 
         outputs["segmentation"] = Path(f"{stem}.segmentation.png")
-        write_png(outputs["segmentation"], ann.label_map(layer("uv"), mask, labels)[..., None], 1)
+        write_png(outputs["segmentation"], label_map(layer("uv"), mask, labels)[..., None], 1)
     return outputs
 
 
