@@ -177,7 +177,8 @@ def test_olat_manifest_rows_and_job_checks(tmp_path):
     job = _job(tmp_path, "[olat]\ncount = 4\n")
     items = job.items()
     assert len(items) == 4 and [i.setting("olat") for i in items] == [0, 1, 2, 3]
-    for body, needle in (("[olat]\ncount = 0\n", "olat.count"), ("[olat]\nlights = 3\n", "unknown key"),
+    for body, needle in (("[olat]\ncount = 0\n", "olat.count"), ("[olat]\ncount = 2.5\n", "whole number"),
+                         ("[olat]\nlights = 3\n", "unknown key"),
                          ("olat = 3\n", "expected a table")):
         with pytest.raises(DermisError, match=needle):
             _job(tmp_path, body)

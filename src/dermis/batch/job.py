@@ -246,7 +246,10 @@ def _olat(table, where: str) -> tuple[int, float]:
     unknown = sorted(set(table) - set(OLAT_KEYS))
     if unknown:
         raise DermisError(f"{where} olat: unknown key(s) {', '.join(unknown)}; [olat] has {', '.join(OLAT_KEYS)}")
-    count = int(number(table.get("count", 156), f"{where} olat.count", 1, MAX_OLAT))
+    count = number(table.get("count", 156), f"{where} olat.count", 1, MAX_OLAT)
+    if count != int(count):
+        raise DermisError(f"{where} olat.count: {count:g} is not a whole number of lights; give one, e.g. 156")
+    count = int(count)
     return count, number(table.get("intensity", 1.0), f"{where} olat.intensity", 0.0, 1e6)
 
 
