@@ -1,0 +1,151 @@
+"""A mesh's rig and its deformation, as glTF 2.0 defines them (section 3.7.2 morph targets, 3.7.3 skins).
+
+A vertex deforms in two steps. Morph targets first, in the mesh's own (bind) space::
+
+    p = b + sum_k w_k dp_k        n = n_b + sum_k w_k dn_k        t = t_b + sum_k w_k dt_k
+
+then the skin: a blend of the slots' matrices ``M = sum_s v_s A_s`` (four slots a vertex, weights
+summing to 1), ``A_s`` = the joint's world matrix times its inverse bind matrix. The position is
+``M p``; the normal the inverse transpose of M's linear part times n; the tangent M's linear part
+times t, made orthogonal to the normal again (Gram-Schmidt: a tangent frame the shader can trust),
+its handedness kept. A part of the file that is not skinned but sits on a node that moves is a skin
+of one slot: that node, an identity inverse bind matrix, its bind positions in the mesh's own space.
+
+The rig keeps the bind data; the :class:`~dermis.scene.mesh.Mesh` a scene draws is the deformation at
+the rest pose (``rest_pose``), so bakes, landmarks and a still render never see a rig at all. Where a
+file gives no normal deltas for a target, they are recomputed once here (:func:`normal_deltas`: the
+smooth normals of the target's shape minus those of the base), as an exporter would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Where the rig is at one moment: a weight per morph target and a matrix per skin slot."""
+
+    weights: np.ndarray  # (K,) float64
+    slot_matrices: np.ndarray  # (S, 4, 4) float64, world space; (0, 4, 4) without a skin
+
+    def key(self) -> bytes:
+        """Bytes that differ when the pose does (the renderer deforms again only then)."""
+        return np.ascontiguousarray(self.weights, np.float64).tobytes() + \
+            np.ascontiguousarray(self.slot_matrices, np.float64).tobytes()
+
+
+@dataclass(frozen=True)
+class Rig:
+    """What deforms a mesh of N vertices: K morph targets and (optionally) a skin of S slots.
+
+    ``nodes`` and ``animations`` (dermis.animation.pose) move the skin's slots and the weights over time;
+    ``node_morphs`` says which morph targets a node's ``weights`` drive (the node's mesh's targets, by their
+    index among ``morph_names``). ``slot_nodes[s]`` is the node whose world matrix, times
+    ``inverse_binds[s]``, is slot s's matrix.
+    """
+
+    bind_positions: np.ndarray  # (N, 3) float32
+    bind_normals: np.ndarray  # (N, 3) float32
+    bind_tangents: np.ndarray  # (N, 4) float32, w = handedness
+    morph_names: tuple[str, ...] = ()
+    morph_positions: np.ndarray | None = None  # (K, N, 3) float32
+    morph_normals: np.ndarray | None = None  # (K, N, 3) float32
+    morph_tangents: np.ndarray | None = None  # (K, N, 3) float32 (zero where the file gives none)
+    morph_defaults: np.ndarray | None = None  # (K,) the mesh's own weights (glTF mesh.weights), else 0
+    joints: np.ndarray | None = None  # (N, 4) uint32 slot indices; None: no skin (bind space is world space)
+    joint_weights: np.ndarray | None = None  # (N, 4) float32, summing to 1
+    slot_nodes: tuple[int, ...] = ()
+    inverse_binds: np.ndarray | None = None  # (S, 4, 4) float64
+    nodes: tuple = ()  # of dermis.animation.pose.Node
+    node_morphs: dict = field(default_factory=dict)  # node index -> tuple of morph indices
+    animations: tuple = ()  # of dermis.animation.pose.Animation
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.bind_positions.shape[0])
+
+    @property
+    def morph_count(self) -> int:
+        return len(self.morph_names)
+
+    @property
+    def slot_count(self) -> int:
+        return len(self.slot_nodes)
+
+    @property
+    def skinned(self) -> bool:
+        return self.joints is not None
+
+    def rest_weights(self) -> np.ndarray:
+        if self.morph_defaults is None:
+            return np.zeros(self.morph_count)
+        return np.asarray(self.morph_defaults, np.float64)
+
+    def morph_index(self, name: str) -> int:
+        return self.morph_names.index(name)
+
+
+def blended_matrices(rig: Rig, pose: Pose) -> np.ndarray | None:
+    """Each vertex's skin matrix ``sum_s v_s A_s``, (N, 4, 4); None without a skin."""
+    if not rig.skinned:
+        return None
+    slots = np.asarray(pose.slot_matrices, np.float64)
+    weights = np.asarray(rig.joint_weights, np.float64)
+    return np.einsum("nj,njab->nab", weights, slots[np.asarray(rig.joints, np.int64)])
+
+
+def morphed(rig: Rig, weights) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bind-space positions, normals and tangents (xyz) with the targets added at ``weights``."""
+    p = rig.bind_positions.astype(np.float64)
+    n = rig.bind_normals.astype(np.float64)
+    t = rig.bind_tangents[:, :3].astype(np.float64)
+    for k, w in enumerate(np.asarray(weights, np.float64)):
+        if w == 0.0:
+            continue
+        p = p + w * rig.morph_positions[k]
+        n = n + w * rig.morph_normals[k]
+        if rig.morph_tangents is not None:
+            t = t + w * rig.morph_tangents[k]
+    return p, n, t
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-20)
+
+
+def deform(rig: Rig, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The deformed mesh: (N, 3) positions, (N, 3) unit normals, (N, 4) tangents (float32).
+
+    The reference the GPU deformation (shaders/deform.vert) is tested against.
+    """
+    p, n, t = morphed(rig, pose.weights)
+    m = blended_matrices(rig, pose)
+    if m is not None:
+        linear = m[:, :3, :3]
+        p = np.einsum("nab,nb->na", linear, p) + m[:, :3, 3]
+        n = np.einsum("nba,nb->na", np.linalg.inv(linear), n)  # the inverse transpose
+        t = np.einsum("nab,nb->na", linear, t)
+    n = _unit(n)
+    t = _unit(t - n * np.sum(t * n, axis=1, keepdims=True))
+    tangents = np.concatenate([t, rig.bind_tangents[:, 3:4].astype(np.float64)], axis=1)
+    return p.astype(np.float32), n.astype(np.float32), tangents.astype(np.float32)
+
+
+def bind_tangents_for(rig_linear: np.ndarray | None, rest_tangents: np.ndarray) -> np.ndarray:
+    """Bind-space tangents whose deformation at the rest pose gives ``rest_tangents`` back:
+    the inverse of each vertex's rest skin matrix applied (``rig_linear``: (N, 3, 3), None: no skin)."""
+    if rig_linear is None:
+        return np.asarray(rest_tangents, np.float32).copy()
+    t = np.einsum("nab,nb->na", np.linalg.inv(rig_linear), rest_tangents[:, :3].astype(np.float64))
+    return np.concatenate([_unit(t), rest_tangents[:, 3:4]], axis=1).astype(np.float32)
+
+
+def normal_deltas(positions: np.ndarray, indices: np.ndarray, deltas: np.ndarray, smooth) -> np.ndarray:
+    """The normal deltas of morph targets a file gives none for: ``smooth(positions + delta)`` minus
+    ``smooth(positions)``, (K, N, 3). ``smooth(positions, indices)`` makes unit vertex normals (the
+    loader's own, so seams stay shared)."""
+    base = smooth(positions, indices)
+    return np.stack([smooth(positions + d, indices) - base for d in deltas]).astype(np.float32)
