@@ -1,7 +1,8 @@
 """What every program gets after its #version line: every CPU-GPU contract, generated.
 
 The parameter block (uniforms.py), the frame block with its array lengths (frame_block.py), the
-samplers (samplers.py), the layer indices and the tables' ranges: the GLSL never declares them
+samplers (samplers.py), the layer indices, the tables' ranges and the vertex table's reader
+(vertex_layout.py): the GLSL never declares them
 itself, so a layout changed on the Python side changes the shaders with it.
 """
 
@@ -16,6 +17,7 @@ from ..params import LAYERS
 from . import uniforms
 from .frame_block import FRAME, glsl_defines
 from .samplers import glsl_declarations
+from .vertex_layout import TEXELS, glsl_unpack
 
 
 def layer_defines() -> str:
@@ -29,6 +31,7 @@ def prelude() -> str:
                  f"#define MAX_CURVATURE_IN_D {MAX_CURVATURE_IN_D:.6f}\n"
                  f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})\n"
                  f"#define TRANSMITTANCE_EXIT {TRANSMITTANCE_EXIT:.6f}\n"
-                 f"#define SCATTER_LENGTH_FIT {SCATTER_LENGTH_FIT:.6f}")
+                 f"#define SCATTER_LENGTH_FIT {SCATTER_LENGTH_FIT:.6f}\n"
+                 f"#define VERTEX_TEXELS {TEXELS}")
     return "\n".join((glsl_defines(), uniforms.glsl_declaration(), FRAME.glsl(), glsl_declarations(),
-                      layer_defines(), constants))
+                      layer_defines(), constants, glsl_unpack()))

@@ -22,7 +22,7 @@ from ..params import LAYER_NAMES, PIPELINES, TECHNIQUES, Params, layer as layer_
 from ..scene.camera import Camera, frame_box
 from ..scene.maps import MAP_KINDS
 from ..scene.scene import Scene
-from . import shader_source, uniforms
+from . import shader_source, uniforms, vertex_layout
 from .prelude import prelude as shader_prelude
 from .samplers import MAP_UNITS, UNITS
 from .uniforms import SKIN_PARAMS
@@ -304,21 +304,19 @@ class Renderer:
     # --- resources ---------------------------------------------------------------------------
     def _upload_mesh(self) -> None:
         m = self.scene.mesh
-        interleaved = np.hstack([m.positions, m.normals, m.tangents, m.uvs]).astype(np.float32)
+        # one layout for the vertex buffer and the visibility buffer's vertex table (render/vertex_layout.py),
+        # padded to whole table rows so that a deformed buffer is copied into the table as it is
+        fits = self._tables_fit()
+        interleaved = vertex_layout.interleave(m.positions, m.normals, m.tangents, m.uvs, TABLE_ROW if fits else 1)
         self._vbo = self.ctx.buffer(interleaved.tobytes())
         self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
-        # the same vertices and triangles as lookup tables, for shading a visibility buffer
         self._vertex_table = self._triangle_table = None
-        if not self._tables_fit():
+        if not fits:
             self.visibility_buffer = False  # forward shading draws any mesh
             return
-        vertices = np.zeros((m.vertex_count, 3, 4), np.float32)
-        vertices[:, 0, :3], vertices[:, 0, 3] = m.positions, m.uvs[:, 0]
-        vertices[:, 1, :3], vertices[:, 1, 3] = m.normals, m.uvs[:, 1]
-        vertices[:, 2] = m.tangents
         triangles = np.zeros((m.triangle_count, 1, 4), np.float32)
         triangles[:, 0, :3] = m.indices  # exact as floats below 2^24
-        self._vertex_table = self._table_texture(vertices)
+        self._vertex_table = self._table_texture(interleaved.reshape(-1, vertex_layout.TEXELS, 4))
         self._triangle_table = self._table_texture(triangles)
 
     def _tables_fit(self) -> bool:
@@ -374,7 +372,7 @@ class Renderer:
         if id(program) not in self._vaos:
             self._vaos[id(program)] = self.ctx.vertex_array(
                 program,
-                [(self._vbo, "3f 3f 4f 2f", "in_position", "in_normal", "in_tangent", "in_uv")],
+                [(self._vbo, vertex_layout.FORMAT, *vertex_layout.ATTRIBUTES)],
                 index_buffer=self._ibo,
                 index_element_size=4,
                 skip_errors=True,  # passes that need no tangent or uv let the compiler drop them

@@ -48,7 +48,7 @@ _OWN = (
     Sampler(MASK_PACK, "sampler2D", "ear mask, nose mask, height, curvature"),
     Sampler("t_visibility", "sampler2D", "triangle ids, one sample"),
     Sampler("t_visibility_ms", "sampler2DMS", "triangle ids, several samples"),
-    Sampler("t_vertices", "sampler2D", "3 texels a vertex: (position, u), (normal, v), tangent"),
+    Sampler("t_vertices", "sampler2D", "3 texels a vertex: the vertex buffer's own 12 floats (render/vertex_layout.py)"),
     Sampler("t_triangles", "sampler2D", "1 texel a triangle: its 3 vertex indices (exact floats)"),
     Sampler("t_coverage", "sampler2D", "> 0 where covered (cells.frag)"),
     Sampler("t_cells", "sampler2D", "the screen cells a pass draws over (cells.vert)"),

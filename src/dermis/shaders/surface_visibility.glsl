@@ -29,24 +29,23 @@ vec3 pixel_ray(vec2 frag, vec2 size) {
 SurfacePoint reconstruct_surface_point(int triangle, vec2 frag, vec2 size) {
     vec3 index = texelFetch(t_triangles, table_texel(triangle, textureSize(t_triangles, 0).x, 1, 0), 0).xyz;
     int width = textureSize(t_vertices, 0).x;
-    vec4 a[3], b[3], c[3];
+    TableVertex v[3];
     for (int k = 0; k < 3; ++k) {
-        int v = int(index[k]);
-        a[k] = texelFetch(t_vertices, table_texel(v, width, 3, 0), 0);
-        b[k] = texelFetch(t_vertices, table_texel(v, width, 3, 1), 0);
-        c[k] = texelFetch(t_vertices, table_texel(v, width, 3, 2), 0);
+        vec4 t[VERTEX_TEXELS];
+        for (int i = 0; i < VERTEX_TEXELS; ++i) t[i] = texelFetch(t_vertices, table_texel(int(index[k]), width, VERTEX_TEXELS, i), 0);
+        v[k] = unpack_vertex(t);
     }
     vec3 o = u_camera_pos.xyz;
-    vec3 e1 = a[1].xyz - a[0].xyz, e2 = a[2].xyz - a[0].xyz;
-    vec2 bc = ray_barycentrics(o, pixel_ray(frag, size), a[0].xyz, e1, e2);
-    vec2 bx = ray_barycentrics(o, pixel_ray(frag + vec2(1.0, 0.0), size), a[0].xyz, e1, e2) - bc;
-    vec2 by = ray_barycentrics(o, pixel_ray(frag + vec2(0.0, 1.0), size), a[0].xyz, e1, e2) - bc;
-    vec2 uv0 = vec2(a[0].w, b[0].w), uv1 = vec2(a[1].w, b[1].w), uv2 = vec2(a[2].w, b[2].w);
+    vec3 e1 = v[1].position - v[0].position, e2 = v[2].position - v[0].position;
+    vec2 bc = ray_barycentrics(o, pixel_ray(frag, size), v[0].position, e1, e2);
+    vec2 bx = ray_barycentrics(o, pixel_ray(frag + vec2(1.0, 0.0), size), v[0].position, e1, e2) - bc;
+    vec2 by = ray_barycentrics(o, pixel_ray(frag + vec2(0.0, 1.0), size), v[0].position, e1, e2) - bc;
+    vec2 uv0 = v[0].uv, uv1 = v[1].uv, uv2 = v[2].uv;
     vec3 w = vec3(1.0 - bc.x - bc.y, bc);   // at the pixel centre, past the edge too, as MSAA evaluates
     SurfacePoint s;
-    s.world_pos = a[0].xyz + e1 * bc.x + e2 * bc.y;
-    s.normal = b[0].xyz * w.x + b[1].xyz * w.y + b[2].xyz * w.z;
-    s.tangent = c[0] * w.x + c[1] * w.y + c[2] * w.z;
+    s.world_pos = v[0].position + e1 * bc.x + e2 * bc.y;
+    s.normal = v[0].normal * w.x + v[1].normal * w.y + v[2].normal * w.z;
+    s.tangent = v[0].tangent * w.x + v[1].tangent * w.y + v[2].tangent * w.z;
     s.uv = uv0 * w.x + uv1 * w.y + uv2 * w.z;
     // counter-clockwise on screen is the front (glFrontFace's default): the eye sees its normal side
     s.front_facing = dot(cross(e1, e2), s.world_pos - o) < 0.0;
@@ -54,8 +53,8 @@ SurfacePoint reconstruct_surface_point(int triangle, vec2 frag, vec2 size) {
     s.world_pos_dy = e1 * by.x + e2 * by.y;
     s.uv_dx = (uv1 - uv0) * bx.x + (uv2 - uv0) * bx.y;
     s.uv_dy = (uv1 - uv0) * by.x + (uv2 - uv0) * by.y;
-    s.normal_dx = (b[1].xyz - b[0].xyz) * bx.x + (b[2].xyz - b[0].xyz) * bx.y;
-    s.normal_dy = (b[1].xyz - b[0].xyz) * by.x + (b[2].xyz - b[0].xyz) * by.y;
+    s.normal_dx = (v[1].normal - v[0].normal) * bx.x + (v[2].normal - v[0].normal) * bx.y;
+    s.normal_dy = (v[1].normal - v[0].normal) * by.x + (v[2].normal - v[0].normal) * by.y;
     return s;
 }
 
