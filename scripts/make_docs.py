@@ -106,7 +106,17 @@ TECHNIQUE_DOCS = {
                       "(1 - e^(-s/S)), S = k mean(l): the light that scattered on its way through, P and k fitted to "
                       "a Monte-Carlo walk through slabs of skin (optics/transmittance.py); light = E T(s) "
                       "saturate(-N.L) / pi, the far face's cosine (Jimenez et al. 2010 wrap it: saturate(0.3 - N.L))", ["transmittance_intensity"], "translucency"),
+    # the face in motion (beyond the paper): shown posed, see TECHNIQUE_POSES
+    "wrinkles": ("expression", "a = saturate(wrinkleMask . w) strength, w_r = saturate(sum_e weight_e wrinkles_e,r); "
+                 "n = RNM(tilt(n_wrinkle, a), n_detail): the folds the base the fine detail rides on "
+                 "[Jimenez et al. 2011]", ["wrinkle_strength"], "normals"),
+    "blood-flow": ("expression", "dH = (bloodMask . b) blood_flow, b_r = sum_e weight_e blood_e,r; "
+                   "A' = saturate(A exp(-0.8 dH sigma_Hb)), sigma_Hb = (0.033, 1, 0.84) the HbO2 absorbance at the "
+                   "sRGB primaries relative to green (optics/blood_flow.py) [Jimenez et al. 2010]", ["blood_flow"],
+                   "albedo"),
 }
+# techniques that show only on a moving face: their pictures are of the default head with these weights
+TECHNIQUE_POSES = {"wrinkles": {"brow_raise": 1.0, "smile": 1.0}, "blood-flow": {"smile": 1.0, "jaw_open": 0.6}}
 
 
 def fmt(value) -> str:
@@ -121,6 +131,8 @@ def parameter_rows(names) -> list[str]:
 
 def render_pictures(ctx=None) -> None:
     import numpy as np
+
+    from dermis.animation.pose import evaluate_pose
 
     from dermis.images import write_png
     from dermis.render.renderer import Renderer
@@ -147,14 +159,18 @@ def render_pictures(ctx=None) -> None:
             off.set_technique(t.name, False)
             # the sum of Gaussians replaces the texture-space pipeline's blur: shown there, on and off
             pipeline = "texture-space" if t.name == "sum-of-gaussians" else "single-pass"
+            renderer.set_pose(evaluate_pose(scene.rig, morphs=TECHNIQUE_POSES[t.name]) if t.name in TECHNIQUE_POSES
+                              else None)
             tiles = [renderer.render(p, size=(240, 240), pipeline=pipeline)[..., :3] for p in (off, on)]
             tiles.append(renderer.render(on, layer=TECHNIQUE_DOCS[t.name][3], size=(240, 240), pipeline=pipeline)[..., :3])
             write_png(IMAGES / "techniques" / f"{t.name}.png", np.concatenate(tiles, axis=1))
+        renderer.set_pose(None)
     with Renderer(load_scene(), size=(320, 320)) as renderer:
         for layer, name in (("texture-space-irradiance", "ts-irradiance"), ("texture-space-blurred", "ts-blurred"),
                             ("sss-mask", "ts-mask")):
             write_png(IMAGES / f"{name}.png", renderer.render(layer=layer, pipeline="texture-space", ts_size=512)[..., :3])
     render_looks()
+    render_expressions()
     render_skin_tones()
     render_beside_path_tracer()
     render_viewer_pictures()
@@ -168,6 +184,35 @@ def render_pictures(ctx=None) -> None:
             render_baked_real_head()
         except Exception as exc:  # the scan lives outside the project
             print(f"skipped the real head: {exc}")
+
+
+def render_expressions() -> None:
+    """docs/animation.md: each of the default head's expressions at weight 1, front and three-quarter, without
+    and with the wrinkles and the blood flow (the neutral face first)."""
+    import numpy as np
+
+    from dermis.animation.pose import evaluate_pose
+    from dermis.images import write_png
+    from dermis.render.renderer import Renderer
+    from dermis.scene.orbit import orbit_camera
+    from dermis.scene.scene import load_scene
+
+    scene = load_scene()
+    bare = scene.params.copy()
+    bare.set_technique("wrinkles", False)
+    bare.set_technique("blood-flow", False)
+    rows = []
+    with Renderer(scene, size=(300, 300)) as renderer:
+        front = scene.camera
+        for name in ("neutral", *scene.rig.morph_names):
+            renderer.set_pose(None if name == "neutral" else evaluate_pose(scene.rig, morphs={name: 1.0}))
+            tiles = []
+            for turn in (0.0, 35.0):
+                scene.camera = orbit_camera(renderer.camera(), front, turn, 0.0) if turn else front
+                tiles += [renderer.render(p)[20:280, 20:280, :3] for p in (bare, scene.params)]
+                scene.camera = front
+            rows.append(np.concatenate(tiles, axis=1))
+    write_png(IMAGES / "expressions.png", np.concatenate(rows, axis=0))
 
 
 def render_looks() -> None:
@@ -394,6 +439,7 @@ GENERATED = (
     ("docs/accuracy.md", None, "accuracy.md"),
     ("docs/performance.md", None, "performance.md"),
     ("docs/datasets.md", None, "datasets.md"),
+    ("docs/animation.md", None, "animation.md"),
     ("README.md", "## Accuracy against a path tracer", "README-accuracy.md"),
     ("README.md", "## Speed", "README-speed.md"),
 )
@@ -567,8 +613,10 @@ def optics_numbers() -> Record:
 
 def namespace() -> dict:
     """Everything a template's ``{{ expression }}`` sees."""
+    from dermis.animation.expressions import BLOOD_REGIONS, WRINKLE_REGIONS
     from dermis.reference import compare, scenes
     from dermis.scene import face_labels
+    from dermis.scene.default_head_expression_table import DEFAULT_EXPRESSIONS
     from dermis.scene.default_head_landmarks import default_head_landmarks
     from dermis.viewer.adaptive import DEFAULT_TARGET_FPS
 
@@ -577,6 +625,7 @@ def namespace() -> dict:
           "ratios": ratios, "median": statistics.median, "references_kb": references_kb,
           "DEFAULT_TARGET_FPS": DEFAULT_TARGET_FPS,
           "LABELS": face_labels.LABELS, "DEFAULT_LANDMARKS": [lm.name for lm in default_head_landmarks()],
+          "EXPRESSIONS": DEFAULT_EXPRESSIONS, "WRINKLE_REGIONS": WRINKLE_REGIONS, "BLOOD_REGIONS": BLOOD_REGIONS,
           "SHAPES": scenes.SHAPES, "LIGHTINGS": scenes.LIGHTINGS, "MODES": compare.MODE_NAMES,
           # the paper's modes, and the skin's own optics term by term, the diffusion passes and the look whole
           "PAPER_MODES": compare.MODE_NAMES[:compare.MODE_NAMES.index("texture-space") + 1],

@@ -137,3 +137,45 @@ def textured_grid(color=(200, 120, 90), **material) -> Gltf:
     g.mesh(g.primitive(material=g.material(pbrMetallicRoughness={"baseColorTexture": {"index": texture}}, **material)),
            name="grid")
     return g
+
+
+# --- rigs: morph targets, skins, animations ------------------------------------------------------------
+# A strip standing up the y axis, 0.5 m wide and 2 m high in rows of two vertices 0.5 m apart (the
+# Khronos SimpleSkin tutorial's), facing +z, UVs spanning [0, 1]
+STRIP_ROWS = 5
+STRIP_POSITIONS = np.array([[x, 0.5 * r, 0.0] for r in range(STRIP_ROWS) for x in (-0.25, 0.25)], np.float32)
+STRIP_UVS = np.array([[u, 1.0 - r / (STRIP_ROWS - 1)] for r in range(STRIP_ROWS) for u in (0.0, 1.0)], np.float32)
+STRIP_TRIANGLES = np.array([t for r in range(STRIP_ROWS - 1) for t in
+                            ([2 * r, 2 * r + 1, 2 * r + 3], [2 * r, 2 * r + 3, 2 * r + 2])], np.uint16)
+
+
+def add_targets(g: Gltf, primitive: dict, targets: list[dict]) -> None:
+    """Morph targets on a primitive: each a dict of attribute -> (n, 3) deltas (an array: float32 stored)."""
+    primitive["targets"] = [{name: g.accessor(np.asarray(d, np.float32)) for name, d in t.items()} for t in targets]
+
+
+def add_skin(g: Gltf, joints: list[int], inverse_binds=None) -> int:
+    """A skin of these joint nodes; ``inverse_binds``: (J, 4, 4) row-major matrices (stored column-major)."""
+    skin: dict = {"joints": list(joints)}
+    if inverse_binds is not None:
+        columns = np.asarray(inverse_binds, np.float32).transpose(0, 2, 1).reshape(len(joints), 16)
+        g.doc["accessors"].append({"componentType": 5126, "count": len(joints), "type": "MAT4",
+                                   "bufferView": g.view(np.ascontiguousarray(columns).tobytes())})
+        skin["inverseBindMatrices"] = len(g.doc["accessors"]) - 1
+    g.doc.setdefault("skins", []).append(skin)
+    return len(g.doc["skins"]) - 1
+
+
+def add_animation(g: Gltf, channels: list[tuple], name: str | None = None) -> int:
+    """An animation; each channel (node, path, times, values (keys x width, or keys x 3 x width for
+    CUBICSPLINE), interpolation), its sampler of its own."""
+    samplers, targets = [], []
+    for node, path, times, values, interpolation in channels:
+        values = np.asarray(values, np.float32)
+        width = 1 if path == "weights" else values.shape[-1]
+        samplers.append({"input": g.accessor(np.asarray(times, np.float32).reshape(-1, 1)),
+                         "output": g.accessor(values.reshape(-1, width)), "interpolation": interpolation})
+        targets.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
+    g.doc.setdefault("animations", []).append({"samplers": samplers, "channels": targets,
+                                               **({"name": name} if name else {})})
+    return len(g.doc["animations"]) - 1

@@ -180,7 +180,7 @@ def test_a_map_for_every_kind_with_the_right_channels(maps):
     assert set(maps) == set(MAP_KINDS)
     for kind, spec in MAP_KINDS.items():
         image = maps[kind]
-        channels = 1 if len(spec.neutral) == 1 else 3
+        channels = len(spec.neutral)  # grey, RGB, or RGBA (the expressions' region masks)
         assert image.kind == kind
         assert image.data.dtype == np.uint8
         assert image.data.shape == (SIZE, SIZE, channels), kind

@@ -172,3 +172,19 @@ def test_samplers_are_declared_once_and_bound_to_their_units(ctx):
                 assert program[sampler.name].value == UNITS[sampler.name], sampler.name
                 bound += 1
     assert bound > 10
+
+
+def test_filtered_samplers_keep_units_with_sampler_state_and_fetched_ones_are_only_fetched():
+    """llvmpipe has sampler state for 32 units a stage: a filtered lookup past them reads wrong (the head
+    rendered dark and glossy once three map kinds pushed the packs to units 31 and 32)."""
+    import re
+
+    from dermis.render.samplers import FILTERED_UNITS
+
+    assert max(UNITS[s.name] for s in SAMPLERS if not s.fetched) < FILTERED_UNITS
+    fetched = [s.name for s in SAMPLERS if s.fetched]
+    for path in shader_source.shader_dir().iterdir():
+        text = path.read_text()
+        for name in fetched:
+            lookup = re.search(rf"\b(texture|textureLod|textureGrad|textureOffset|textureProj|SAMPLE_MAP)\(\s*{name}\b", text)
+            assert lookup is None, f"{path.name} filters {name}, marked fetched in render/samplers.py"

@@ -103,10 +103,26 @@ def test_every_technique_switch_changes_the_final_image(head_scene, ctx, techniq
     # the sum of Gaussians is how the texture-space pipeline blurs: switched there
     pipeline = "texture-space" if technique == "sum-of-gaussians" else "single-pass"
     with Renderer(scene, size=SIZE, ctx=ctx) as renderer:
+        if technique in EXPRESSION_POSES:  # they show on a moving face only
+            from dermis.animation.pose import evaluate_pose
+
+            renderer.set_pose(evaluate_pose(scene.rig, morphs=EXPRESSION_POSES[technique]))
         a = renderer.render(on, encoding="linear", pipeline=pipeline)[..., :3]
         b = renderer.render(off, encoding="linear", pipeline=pipeline)[..., :3]
     changed = np.abs(a - b).max(axis=2) > 1e-3
     assert changed.mean() > 0.002, f"switching {technique} changed {changed.mean():.3%} of the pixels"
+
+
+EXPRESSION_POSES = {"wrinkles": {"brow_raise": 1.0, "frown": 1.0}, "blood-flow": {"smile": 1.0}}
+
+
+def test_the_expression_terms_leave_a_still_face_as_it_is(head_scene, ctx):
+    """Wrinkles and blood flow are compiled in only while a pose folds or flushes something."""
+    off = head_scene.params.copy()
+    off.set_technique("wrinkles", False)
+    off.set_technique("blood-flow", False)
+    with Renderer(head_scene, size=SIZE, ctx=ctx) as renderer:
+        np.testing.assert_array_equal(renderer.render(), renderer.render(off))
 
 
 def test_ao_and_shadow_layers_are_fractions(head_scene, ctx):

@@ -84,6 +84,7 @@ SECTIONS: tuple[Section, ...] = (
     Section("process", "§6 Rendering process"),
     Section("physical", "Physical skin (beyond the paper)"),
     Section("diffusion", "Diffusion passes (beyond the paper)"),
+    Section("expression", "Expressions: wrinkles and blood flow (beyond the paper)"),
 )
 SECTION_NAMES = tuple(s.name for s in SECTIONS)
 
@@ -189,6 +190,15 @@ PARAMETERS: tuple[Parameter, ...] = (
         Parameter("sss_samples", 17.0, 3.0, 63.0, "",
                   "taps per 1D pass of the separable SSS kernel (rounded to odd) [Jimenez et al. 2015: 17 for close-ups]"),
     ),
+    # the face in motion (beyond the paper): what an expression does to the skin's folds and colour
+    *_in("expression",
+        Parameter("wrinkle_strength", 1.0, 0.0, 2.0, "",
+                  "tilt of the expressions' wrinkle normal map where its masks and the expression weights say "
+                  "[Jimenez et al. 2011]"),
+        Parameter("blood_flow", 1.0, 0.0, 4.0, "",
+                  "scales the change of haemoglobin an expression causes (flushing, blanching where the skin "
+                  "stretches) [Jimenez et al. 2010]"),
+    ),
 )
 
 TECHNIQUES: tuple[Technique, ...] = (
@@ -251,6 +261,14 @@ TECHNIQUES: tuple[Technique, ...] = (
         Technique("sum-of-gaussians", False, "texture-space diffusion by the skin's profile as a sum of six Gaussians, "
                   "each a separable blur of the last, stretch-corrected, weighted per channel, instead of the paper's "
                   "single spatially varying blur (texture-space pipeline) [d'Eon, Luebke & Enderton 2007]"),
+    ),
+    *_in("expression",
+        Technique("wrinkles", True, "expression wrinkles: a wrinkle normal map blended over the detail normals by "
+                  "region masks times the weights of the expressions that fold them, along Langer's lines, §2 "
+                  "[Jimenez et al. 2011]", ("wrinkles", "wrinkle-mask")),
+        Technique("blood-flow", True, "the haemoglobin an expression moves: the colour map (the physical look's "
+                  "albedo) flushes or blanches by region masks times the expression weights [Jimenez et al. 2010]",
+                  ("blood-mask",)),
     ),
 )
 

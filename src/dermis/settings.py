@@ -74,3 +74,31 @@ def preset_lights(preset: str | None, lights):
 def flag_switches(enable=None, disable=None) -> dict:
     """--enable and --disable as one table of switches (a name in both: off, as --disable comes last)."""
     return {**{name: True for name in enable or []}, **{name: False for name in disable or []}}
+
+
+def scene_pose(scene, animation=None, time=None, morphs=None):
+    """The pose of one render (a dermis.animation.rig.Pose), its layers in one order:
+
+        the mesh's own weights (glTF mesh.weights) and its nodes' rest transforms
+        < the scene file's [morphs] (the scene's own resting expression)
+        < the animation given for this render (--animation, the first one when only --time is given), at ``time``
+        < the morph weights given for this render (--morph, a batch item's morph.NAME, the viewer's sliders)
+
+    None when nothing poses the mesh: a still render draws the rest mesh exactly as loaded. Every entry point
+    (dermis render, view, batch, bench) goes through here.
+    """
+    from dataclasses import replace
+
+    from .errors import DermisError
+
+    if animation is None and time is None and not morphs and not scene.morphs:
+        return None
+    rig = scene.rig
+    if rig is None:
+        raise DermisError(f"{scene.source}: the scene has no morph targets, skin or animation to pose; "
+                          "leave out --morph, --animation and --time")
+    from .animation.pose import evaluate_pose
+
+    if scene.morphs:
+        rig = replace(rig, morph_defaults=evaluate_pose(rig, morphs=scene.morphs).weights)
+    return evaluate_pose(rig, animation, time, morphs)

@@ -19,7 +19,7 @@ smooth normals of the target's shape minus those of the base), as an exporter wo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -116,6 +116,16 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-20)
 
 
+def normal_matrices(linear: np.ndarray) -> np.ndarray:
+    """What turns normals for (N, 3, 3) linear maps: the inverse transpose's direction, as the cofactor
+    matrix times the determinant's sign. Unlike an inverse it exists for a joint scaled to 0 (an animation
+    hiding a part), where the normal becomes that of the flattened shape, or 0."""
+    c0, c1, c2 = linear[:, :, 0], linear[:, :, 1], linear[:, :, 2]
+    cofactor = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=2)
+    sign = np.where(np.einsum("na,na->n", c0, np.cross(c1, c2)) < 0, -1.0, 1.0)
+    return cofactor * sign[:, None, None]
+
+
 def deform(rig: Rig, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The deformed mesh: (N, 3) positions, (N, 3) unit normals, (N, 4) tangents (float32).
 
@@ -126,7 +136,7 @@ def deform(rig: Rig, pose: Pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if m is not None:
         linear = m[:, :3, :3]
         p = np.einsum("nab,nb->na", linear, p) + m[:, :3, 3]
-        n = np.einsum("nba,nb->na", np.linalg.inv(linear), n)  # the inverse transpose
+        n = np.einsum("nab,nb->na", normal_matrices(linear), n)
         t = np.einsum("nab,nb->na", linear, t)
     n = _unit(n)
     t = _unit(t - n * np.sum(t * n, axis=1, keepdims=True))
@@ -149,3 +159,42 @@ def normal_deltas(positions: np.ndarray, indices: np.ndarray, deltas: np.ndarray
     loader's own, so seams stay shared)."""
     base = smooth(positions, indices)
     return np.stack([smooth(positions + d, indices) - base for d in deltas]).astype(np.float32)
+
+
+def morph_offsets(rig: Rig, weights) -> tuple[np.ndarray, np.ndarray]:
+    """The normal and tangent deltas summed at ``weights``: (N, 3) each, float64."""
+    n = np.zeros((rig.vertex_count, 3))
+    t = np.zeros((rig.vertex_count, 3))
+    for k, w in enumerate(np.asarray(weights, np.float64)):
+        if w != 0.0:
+            n += w * rig.morph_normals[k]
+            if rig.morph_tangents is not None:
+                t += w * rig.morph_tangents[k]
+    return n, t
+
+
+def unit_before(direction: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """Vectors b of unit length with ``b + offset`` along ``direction`` (N, 3): a bind normal or tangent
+    whose morph deltas at the rest weights (``offset``) give the rest one back, its length the one the
+    deltas were made against. From ``|c u - offset| = 1``, c > 0; where no such c exists, c = 1 + |offset|."""
+    u = _unit(np.asarray(direction, np.float64))
+    along = np.sum(u * offset, axis=1)
+    discriminant = along * along - np.sum(offset * offset, axis=1) + 1.0
+    c = along + np.sqrt(np.maximum(discriminant, 0.0))
+    c = np.where((discriminant >= 0) & (c > 1e-3), c, 1.0 + np.linalg.norm(offset, axis=1))
+    return c[:, None] * u - offset
+
+
+def with_rest_frame(rig: Rig, pose: Pose, normals: np.ndarray, tangents: np.ndarray) -> Rig:
+    """The rig with bind normals and tangents such that ``deform(rig, pose)`` gives ``normals`` and
+    ``tangents`` back (the loader's rest mesh's): the skin undone (for tangents through
+    :func:`bind_tangents_for`), then the morph deltas at the pose's weights taken off (:func:`unit_before`)."""
+    m = blended_matrices(rig, pose)
+    linear = None if m is None else m[:, :3, :3]
+    n = np.asarray(normals, np.float64)
+    if linear is not None:
+        n = np.einsum("nba,nb->na", linear, n)  # undoes the inverse transpose (up to length): L^T n
+    dn, dt = morph_offsets(rig, pose.weights)
+    bind_t = bind_tangents_for(linear, np.asarray(tangents, np.float32)).astype(np.float64)
+    bind_t[:, :3] = unit_before(bind_t[:, :3], dt)
+    return replace(rig, bind_normals=unit_before(n, dn).astype(np.float32), bind_tangents=bind_t.astype(np.float32))

@@ -50,7 +50,7 @@ def write_data(renderer, params, size, pipeline, frame, wanted, stem: Path, scen
     if "landmarks" in wanted and getattr(scene, "landmarks", ()):
         from ..scene.landmarks import landmark_positions
 
-        points = landmark_positions(scene.mesh, scene.landmarks)
+        points = landmark_positions(renderer.posed_mesh(), scene.landmarks)  # they follow the expression
         rows = landmark_records([lm.name for lm in scene.landmarks], points, renderer.camera(), size,
                                     layer("distance")[..., 0], scene.units_per_meter)
         outputs["landmarks"] = Path(f"{stem}.landmarks.json")

@@ -23,7 +23,8 @@ Axes: ``shading``, ``preset``, ``view``, ``pipeline``, ``size``, ``environment``
 file, dermis.look: applied after ``shading`` and before ``set.``/``technique.``), ``light.azimuth``,
 ``light.elevation``, ``light.intensity``, ``camera.azimuth`` and ``camera.elevation`` (an orbit around the
 framed view's target, degrees), ``environment.rotation`` (degrees about the up axis), ``set.NAME``,
-``technique.NAME``. An item is a scene and one
+``technique.NAME``, and for an animated scene ``animation`` (a name), ``time`` (seconds into it) and
+``morph.NAME`` (a morph target's weight; checked against each scene's mesh as it renders). An item is a scene and one
 value per axis; its id hashes both, so the same job and seed always give the same items.
 """
 
@@ -150,17 +151,26 @@ def _check_value(axis: str, value, where: str):
         return number(value, where, p.min, p.max)
     if axis.startswith("technique."):
         return boolean(value, where)
+    if axis == "animation":
+        return text(value, where)
+    if axis == "time":
+        return number(value, where, 0.0, 1e6)
+    if axis.startswith("morph."):
+        from ..scene.scene_file import MAX_MORPH_WEIGHT
+
+        return number(value, where, -MAX_MORPH_WEIGHT, MAX_MORPH_WEIGHT)
     raise AssertionError(axis)
 
 
 def _check_axis_name(axis: str, where: str) -> str:
     fixed = (*_CHOICES, "size", "environment", "look", "light.azimuth", "light.elevation", "light.intensity",
-             "camera.azimuth", "camera.elevation", "environment.rotation")
+             "camera.azimuth", "camera.elevation", "environment.rotation", "animation", "time")
     if axis in fixed or (axis.startswith("set.") and axis[4:] in _PARAMETERS) or \
-            (axis.startswith("technique.") and axis[10:] in _TECHNIQUES):
+            (axis.startswith("technique.") and axis[10:] in _TECHNIQUES) or \
+            (axis.startswith("morph.") and len(axis) > len("morph.")):
         return axis
     raise DermisError(f"{where}: unknown axis '{axis}'; sweep {', '.join(fixed)}, set.NAME (a parameter of "
-                      "`dermis info`) or technique.NAME")
+                      "`dermis info`), technique.NAME or morph.NAME (a morph target of the mesh)")
 
 
 def parse_job(data: dict, path: Path | None = None) -> Job:

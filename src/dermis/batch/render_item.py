@@ -11,7 +11,7 @@ from pathlib import Path
 
 
 from ..errors import DermisError
-from ..settings import RenderSettings, layered_params, preset_lights
+from ..settings import RenderSettings, layered_params, preset_lights, scene_pose
 from ..scene.orbit import light_vector, orbit_camera
 from .job import Item, Job
 
@@ -125,6 +125,8 @@ class ItemRenderer:
             renderer.set_environment(self._black)
         elif renderer.environment is self._black:
             renderer.set_environment(self._scene_environment(scene))
+        morphs = {name[6:]: w for name, w in settings.items() if name.startswith("morph.")}
+        renderer.set_pose(scene_pose(scene, settings.get("animation"), settings.get("time"), morphs))
         size = tuple(int(v) for v in settings.get("size", "x".join(map(str, self.job.size))).split("x"))
         return renderer, params, size, settings.get("pipeline", "single-pass")
 

@@ -114,6 +114,30 @@ ShadingOpt = Annotated[Optional[str], typer.Option(
 LookOpt = Annotated[Optional[Path], typer.Option(
     "--look", help="a look file (TOML: parameters and switches, as the viewer saves them), applied over the scene's")]
 SamplesOpt = Annotated[int, typer.Option("--samples", help="MSAA samples (0 = off)")]
+MorphOpt = Annotated[Optional[list[str]], typer.Option(
+    "--morph", help="NAME=WEIGHT for a morph target of the mesh, repeatable (the default head: brow_raise, frown, smile, jaw_open, ...)")]
+AnimationOpt = Annotated[Optional[str], typer.Option(
+    "--animation", help="the animation to play (a name or an index); default: the first, when --time is given")]
+TimeOpt = Annotated[Optional[str], typer.Option(
+    "--time", help="seconds into the animation: T for one frame, A:B for the frames from A up to B (at --fps)")]
+FpsOpt = Annotated[float, typer.Option("--fps", help="frames a second of a --time A:B sequence")]
+
+
+def parse_morphs(morphs) -> dict:
+    """--morph NAME=WEIGHT flags as {name: weight} (the last of a name wins); names are checked with the scene."""
+    import math
+
+    found = {}
+    for text in morphs or []:
+        name, sep, value = str(text).partition("=")
+        try:
+            weight = float(value)
+        except ValueError:
+            weight = math.nan
+        if not sep or not name.strip() or not math.isfinite(weight):
+            raise DermisError(f"--morph '{text[:60]}': write it as NAME=WEIGHT, for example smile=0.8")
+        found[name.strip()] = weight
+    return found
 
 
 def scene_from_flags(source, maps=None, uv_origin=None, units_per_meter=None, view=None, sets=None, enable=None,

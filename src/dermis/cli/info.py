@@ -16,6 +16,8 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
     """List every parameter, technique and layer, from the one parameter table."""
     from ..reference.modes import MODES
     from ..reference.scene_names import all_names
+    from ..animation.expressions import BLOOD_REGIONS, WRINKLE_REGIONS
+    from ..scene.default_head_expression_table import DEFAULT_EXPRESSIONS
     from ..scene.maps import MAP_KINDS
 
     data = {
@@ -34,6 +36,9 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         "maps": [{"kind": k.name, "color_space": k.color_space, "doc": k.doc} for k in MAP_KINDS.values()],
         "compare_modes": [{"name": m.name, "pipeline": m.pipeline, "doc": m.doc} for m in MODES],
         "canonical_scenes": all_names(),
+        # the default head's (a scene file's [expressions] gives a scan's): what each folds and flushes, by region
+        "expressions": [{"name": e.name, "doc": e.doc, "wrinkles": dict(zip(WRINKLE_REGIONS, e.wrinkles)),
+                         "blood": dict(zip(BLOOD_REGIONS, e.blood))} for e in DEFAULT_EXPRESSIONS],
     }
     if as_json:
         out.print(json.dumps(data, indent=2), soft_wrap=True, markup=False)
@@ -47,6 +52,7 @@ def info(as_json: Annotated[bool, typer.Option("--json", help="machine-readable 
         ("presets", data["presets"], ("name", "doc")),
         ("shadings", data["shadings"], ("name", "doc")),
         ("maps", data["maps"], ("kind", "color_space", "doc")),
+        ("expressions (the default head's morph targets)", data["expressions"], ("name", "doc")),
         ("compare modes (dermis compare)", data["compare_modes"], ("name", "pipeline", "doc")),
     ):
         cells = [list(columns)] + [[_cell(row[c]) for c in columns] for row in rows]

@@ -30,6 +30,8 @@ FRAME = Block("Frame", 1, (
     Field("u_shadow_inverse", "mat4", "[0, 1]^3 of each shadow map -> world (transmittance's depths)",
           MAX_SHADOW_MAPS, "MAX_SHADOW_MAPS"),
     Field("u_skin_shape_mm", "vec4", "rgb: the skin profile's shape length d per channel, mm"),
+    Field("u_expression_wrinkles", "vec4", "how folded each wrinkle region is (animation/expressions.py)"),
+    Field("u_expression_blood", "vec4", "the haemoglobin change in each blood-flow region"),
 ))
 assert MAX_SHADOW_MAPS <= 2, "u_shadow_texel and u_shadow_light hold two maps' facts"
 
@@ -82,7 +84,7 @@ def _shadow_rows(lights: list[FrameLight], shadow_matrices, shadow_texels):
 
 def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter: float, layer_index: int,
                shadow_matrices=(), shadow_texels=(), object_forward=(0.0, 0.0, 1.0), env_mean=(0, 0, 0, 0),
-               env_sh=None, skin_shape_mm=(1.0, 1.0, 1.0)) -> bytes:
+               env_sh=None, skin_shape_mm=(1.0, 1.0, 1.0), expression=((0.0,) * 4, (0.0,) * 4)) -> bytes:
     if len(lights) > MAX_LIGHTS:
         raise DermisError(f"the scene has {len(lights)} lights; dermis shades at most {MAX_LIGHTS}")
     vectors, radiance = _light_rows(lights)
@@ -105,4 +107,6 @@ def pack_frame(view_proj, camera_pos, lights: list[FrameLight], units_per_meter:
         "u_inv_view_proj": np.linalg.inv(np.asarray(view_proj, np.float64)),
         "u_shadow_inverse": inverses,
         "u_skin_shape_mm": _vec4(skin_shape_mm),
+        "u_expression_wrinkles": np.asarray(expression[0], np.float32),
+        "u_expression_blood": np.asarray(expression[1], np.float32),
     })

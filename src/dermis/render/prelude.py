@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ..optics.blood_flow import HAEMOGLOBIN_ABSORBANCE, OPTICAL_DEPTH
 from ..optics.pre_integrated import MAX_CURVATURE_IN_D, MAX_CURVATURE_PER_MM
 from ..optics.shadow_penumbra import PENUMBRA_MM_RANGE
 from ..optics.transmittance import SCATTER_LENGTH_FIT, TRANSMITTANCE_EXIT
@@ -32,6 +33,8 @@ def prelude() -> str:
                  f"#define PENUMBRA_MM_RANGE vec2({PENUMBRA_MM_RANGE[0]:.6f}, {PENUMBRA_MM_RANGE[1]:.6f})\n"
                  f"#define TRANSMITTANCE_EXIT {TRANSMITTANCE_EXIT:.6f}\n"
                  f"#define SCATTER_LENGTH_FIT {SCATTER_LENGTH_FIT:.6f}\n"
-                 f"#define VERTEX_TEXELS {TEXELS}")
+                 f"#define VERTEX_TEXELS {TEXELS}\n"
+                 f"#define HAEMOGLOBIN_ABSORBANCE vec3({', '.join(f'{v:.6f}' for v in HAEMOGLOBIN_ABSORBANCE)})\n"
+                 f"#define BLOOD_OPTICAL_DEPTH {OPTICAL_DEPTH:.6f}")
     return "\n".join((glsl_defines(), uniforms.glsl_declaration(), FRAME.glsl(), glsl_declarations(),
                       layer_defines(), constants, glsl_unpack()))

@@ -170,6 +170,20 @@ def half_rate_size(size) -> tuple[int, int]:
     return (-(-int(size[0]) // 2), -(-int(size[1]) // 2))
 
 
+def expression_weights(scene, pose) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The wrinkle and blood-flow region weights of ``pose``: the scene's expressions (named like its morph
+    targets) weighted by the pose's weights (animation/expressions.py)."""
+    expressions = getattr(scene, "expressions", ())
+    if not expressions:
+        return (0.0,) * 4, (0.0,) * 4
+    from ..animation.expressions import region_weights
+
+    named = {e.name for e in expressions}
+    weights = {n: float(w) for n, w in zip(scene.rig.morph_names, pose.weights) if n in named}
+    wrinkles, blood = region_weights(expressions, weights)
+    return tuple(float(v) for v in wrinkles), tuple(float(v) for v in blood)
+
+
 def encoded_background(params: Params, mode: str) -> tuple[float, float, float]:
     """The background as post_output.frag writes it where nothing was drawn: linear, sRGB-encoded,
     or zero for data layers."""
@@ -237,6 +251,9 @@ class Renderer:
         # for every 2x2 quad (llvmpipe: 4x4 block) each triangle touches. False draws forward.
         self.visibility_buffer = True
         self._upload_mesh()
+        self._deformer = None  # made on the first pose (render/deformer.py)
+        self._pose_key = self._pose = self._posed_mesh = None  # the pose the vertex buffer holds; None: the rest
+        self._expression = ((0.0,) * 4, (0.0,) * 4)  # wrinkle and blood-flow region weights of that pose
         maps = dict(scene.maps)
         if "perspiration" not in maps:  # a generic, tiling noise serves any head (§4)
             from ..bake.perspiration import perspiration_map
@@ -260,13 +277,8 @@ class Renderer:
         self._ramps = upload_ramps(self.ctx)
         self._skin_table_textures, self._skin_table_keys = {}, {}
         self._sss_kernel_texture, self._sss_kernel_key = None, None
-        self.shadow_size = int(shadow_size)
-        # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
-        # only the maps in use instead of every map for every light (GLSL 3.3 cannot index samplers).
-        self._shadow_atlas = self.ctx.depth_texture((self.shadow_size * MAX_SHADOW_MAPS, self.shadow_size))
-        self._shadow_atlas.compare_func = "<="  # a sampler2DShadow: hardware comparison, bilinear PCF
-        self._shadow_atlas.repeat_x = self._shadow_atlas.repeat_y = False
-        self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
+        self._shadow_atlas = None
+        self.set_shadow_size(shadow_size)
         # bilinear: the thickness through an ear follows the surface instead of steps a shadow texel wide
         self._shadow_depth_sampler = self.ctx.sampler(repeat_x=False, repeat_y=False, compare_func="",
                                                       filter=(self.ctx.LINEAR, self.ctx.LINEAR))
@@ -285,6 +297,23 @@ class Renderer:
             self._occluders.append((vbo, ibo))
             lo, hi = np.minimum(lo, np.min(positions, axis=0)), np.maximum(hi, np.max(positions, axis=0))
         self._shadow_center, self._shadow_radius = (lo + hi) / 2.0, float(np.linalg.norm(hi - lo)) / 2.0
+
+    def set_shadow_size(self, size: int) -> None:
+        """The shadow maps' resolution from the next frame on (the viewer lowers it while the image is reduced)."""
+        size = int(size)
+        if self._shadow_atlas is not None:
+            if size == self.shadow_size:
+                return
+            self._shadow_fbo.release()
+            self._shadow_atlas.release()
+        self.shadow_size = size
+        # One atlas, the maps side by side: the shader reaches map s by an offset, so it filters
+        # only the maps in use instead of every map for every light (GLSL 3.3 cannot index samplers).
+        self._shadow_atlas = self.ctx.depth_texture((size * MAX_SHADOW_MAPS, size))
+        self._shadow_atlas.compare_func = "<="  # a sampler2DShadow: hardware comparison, bilinear PCF
+        self._shadow_atlas.repeat_x = self._shadow_atlas.repeat_y = False
+        self._shadow_fbo = self.ctx.framebuffer(depth_attachment=self._shadow_atlas)
+        self._frame_key = self._shadows_key = None  # projections and maps at the new size
 
     def set_environment(self, environment: EnvironmentCubes) -> None:
         """Swap the environment: its diffuse SH9 and its cube of blurred reflections."""
@@ -308,6 +337,7 @@ class Renderer:
         # padded to whole table rows so that a deformed buffer is copied into the table as it is
         fits = self._tables_fit()
         interleaved = vertex_layout.interleave(m.positions, m.normals, m.tangents, m.uvs, TABLE_ROW if fits else 1)
+        self._rest_vertices = interleaved  # what a pose of None puts back
         self._vbo = self.ctx.buffer(interleaved.tobytes())
         self._ibo = self.ctx.buffer(m.indices.astype(np.uint32).tobytes())
         self._vertex_table = self._triangle_table = None
@@ -318,6 +348,52 @@ class Renderer:
         triangles[:, 0, :3] = m.indices  # exact as floats below 2^24
         self._vertex_table = self._table_texture(interleaved.reshape(-1, vertex_layout.TEXELS, 4))
         self._triangle_table = self._table_texture(triangles)
+
+    def set_pose(self, pose=None) -> None:
+        """Draw the scene's mesh in ``pose`` (a dermis.animation.rig.Pose of the scene's rig) from the next frame
+        on; None: the rest mesh as loaded. Deformed on the GPU only when the pose changes."""
+        key = None if pose is None else pose.key()
+        if key == self._pose_key:
+            return
+        rig = getattr(self.scene, "rig", None)
+        if pose is not None and rig is None:
+            raise DermisError(f"{self.scene.source}: the scene has no morph targets, skin or animation to pose")
+        if pose is None:
+            self._vbo.write(self._rest_vertices.tobytes())
+            if self._vertex_table is not None:
+                self._vertex_table.write(self._vbo)
+            self._expression = ((0.0,) * 4, (0.0,) * 4)
+        else:
+            if self._deformer is None:
+                from .deformer import Deformer
+
+                self._deformer = Deformer(self.ctx, rig, self._vbo, self._vertex_table)
+            self._deformer.apply(pose)
+            self._expression = expression_weights(self.scene, pose)
+        self._pose_key, self._pose, self._posed_mesh = key, pose, None
+        self._shadows_key = None  # the shadow maps see the new shape
+        self._frame_key = None
+
+    def posed_mesh(self):
+        """The mesh as the frames draw it: the scene's, deformed by the pose set (on the CPU, by the reference
+        deformation; for what reads positions back, such as landmarks)."""
+        if self._pose is None:
+            return self.scene.mesh
+        if self._posed_mesh is None:
+            from dataclasses import replace
+
+            from ..animation.rig import deform
+
+            positions, normals, tangents = deform(self.scene.rig, self._pose)
+            self._posed_mesh = replace(self.scene.mesh, positions=positions, normals=normals, tangents=tangents)
+        return self._posed_mesh
+
+    def _technique_defines(self, params: Params) -> frozenset:
+        """The switched-on techniques' defines and the scene's maps'; the expression terms only while the pose
+        folds or flushes something (a still face pays nothing for them)."""
+        idle = {"wrinkles": not any(self._expression[0]), "blood-flow": not any(self._expression[1])}
+        return frozenset(t.define for t in TECHNIQUES if params.enabled(t.name) and not idle.get(t.name)) \
+            | self._map_defines
 
     def _tables_fit(self) -> bool:
         """Whether the visibility buffer can address this mesh: triangle ids stored as floats are
@@ -597,7 +673,7 @@ class Renderer:
                 view_proj, cam.position, lights, self.scene.units_per_meter, LAYER_NAMES.index(layer),
                 shadow_matrices=[p[1] for p in projections], shadow_texels=[p[2] for p in projections],
                 env_mean=self._env_mean, env_sh=self._env_sh,
-                skin_shape_mm=_skin_shape_mm(skin) if shape else (1.0, 1.0, 1.0),
+                skin_shape_mm=_skin_shape_mm(skin) if shape else (1.0, 1.0, 1.0), expression=self._expression,
             ))
             self._frame_key, self._projections = key, projections
         return self._projections
@@ -722,7 +798,7 @@ class Renderer:
                 self._shadow_pass(projections)
             self._shadows_key = self._frame_key
         self._bind_textures(params)
-        defines = frozenset(t.define for t in TECHNIQUES if params.enabled(t.name)) | self._map_defines
+        defines = self._technique_defines(params)
 
         # --- PASS 2a-c (texture-space only): diffuse light lit, dilated and blurred in UV space
         if pipeline == "texture-space":
@@ -911,6 +987,8 @@ class Renderer:
             self._texture_space.release()
         self._packs.release()
         self._queries.clear()  # moderngl queries have no release; they go with the context
+        if self._deformer is not None:
+            self._deformer.release()
         owned = [*self._vaos.values(), *self._programs.values(), *self._textures.values(), self._vbo, self._ibo,
                  self._params_ubo, self._frame_ubo, self._ramps, self._env_radiance]
         owned += [t for t in (self._vertex_table, self._triangle_table) if t is not None]

@@ -13,7 +13,10 @@ Each map is then a function of that point and its normal:
   so it keeps its size on the skin however much the UVs stretch, and is
   continuous across UV seams;
 * ambient occlusion is sampled from the signed-distance function along the
-  normal, plus the creases too fine for it (eyelid slit, mouth line, ear folds).
+  normal, plus the creases too fine for it (eyelid slit, mouth line, ear folds);
+* the expressions' folds (a second normal map, made from their relief as the
+  ``normal`` map is from the height) and their wrinkle and blood region masks
+  come from default_head_wrinkles.
 
 Texels outside the islands take the values of the nearest island edge (their
 parameters are clamped), so mip-mapping does not bleed background into skin.
@@ -26,6 +29,7 @@ import numpy as np
 
 from ..images import linear_to_srgb
 from . import default_head_geometry as geo
+from .default_head_wrinkles import expression_fields
 from .maps import MAP_KINDS, MapImage
 
 SOURCE = "procedural default head"
@@ -460,11 +464,16 @@ def _face_regions(f: _Subset, hairs: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def _face_texels(t: _Texels) -> np.ndarray:
+    """The texels in front of the ears, where the face's features are painted."""
+    return np.flatnonzero((t.island == 0) & (t.z > 0.0) & (t.y > -0.13) & (t.y < 0.1))
+
+
 def _regions(t: _Texels, tile: np.ndarray) -> dict[str, np.ndarray]:
     """Every region mask, (S*S,) each."""
     head = (t.island == 0).astype(np.float32)
     r = {"head": head, "ear": 1.0 - head, "front": _smoothstep(0.0, 0.5, t.nrm[:, 2]) * head}
-    face = np.flatnonzero((t.island == 0) & (t.z > 0.0) & (t.y > -0.13) & (t.y < 0.1))
+    face = _face_texels(t)
     f = _Subset(t, face)
     for name, values in _face_regions(f, _front_projection(tile, f, _HAIRS)).items():
         r[name] = np.zeros(len(head), np.float32)
@@ -593,6 +602,18 @@ def _perspiration(t, r, beads):
     return beads * amount * (1.0 - r["lips"]) * (1.0 - r["lash"])
 
 
+def _expression_maps(t: _Texels) -> dict[str, np.ndarray]:
+    """The expressions' wrinkle normal map and the wrinkle and blood masks (default_head_wrinkles), in [0, 1]."""
+    face = _face_texels(t)
+    f = _Subset(t, face)
+    relief, wrinkle, blood = expression_fields(f, _smoothstep(0.0, 0.5, f.nrm[:, 2]))
+    height = np.zeros(len(t.pos), np.float32)
+    masks = np.zeros((2, len(t.pos), 4), np.float32)
+    height[face], masks[0, face], masks[1, face] = relief, wrinkle, blood
+    normal = _normals_from_height(t, t.image(height)[:, :, 0])
+    return {"wrinkles": normal * 0.5 + 0.5, "wrinkle-mask": t.image(masks[0]), "blood-mask": t.image(masks[1])}
+
+
 # --- encoding ---
 
 
@@ -643,6 +664,7 @@ def paint_maps(texture_size: int, grid: np.ndarray) -> dict[str, MapImage]:
         "normal-blurred": normal_blurred * 0.5 + 0.5,
         "color-saturated": _srgb_uint8(t.image(_saturated(color))),
         "perspiration": t.image(_perspiration(t, r, beads)),
+        **_expression_maps(t),
     }
     assert set(encoded) == set(MAP_KINDS) - MESH_BAKED_KINDS
     maps = {}

@@ -3,7 +3,8 @@ triangle primitive with TEXCOORD_0 of every mesh instance merged (strips and fan
 triangles), and the first merged primitive's material read for the maps.
 
 What dermis reads, ignores with a notice, or refuses by name is listed in ``EXTENSIONS_READ``,
-``EXTENSIONS_IGNORED`` and the checks below; every refusal is one line in the format's words.
+``EXTENSIONS_IGNORED`` and the checks below; every refusal is one line in the format's words. Where each
+merged primitive came from (``GltfMesh.parts``) lets scene.gltf_rig read its morph targets and skin.
 """
 
 from __future__ import annotations
@@ -52,6 +53,21 @@ class GltfMesh:
     uv_set: int  # the TEXCOORD_n the material's textures use
     uv_transform: dict | None  # KHR_texture_transform shared by the material's textures
     notices: list[str] = field(default_factory=list)
+    parts: list[GltfPart] = field(default_factory=list)  # where each merged primitive came from, in order
+    scene_nodes: frozenset = frozenset()  # the indices of every node of the scene drawn
+
+
+@dataclass(frozen=True, eq=False)
+class GltfPart:
+    """One merged primitive: its node, mesh and primitive index, its vertex and triangle counts in the
+    merged arrays (in order), and the node's world transform (scene.gltf_rig reads its rig from these)."""
+
+    node: int
+    mesh: int
+    primitive: int
+    vertex_count: int
+    triangle_count: int
+    world: np.ndarray
 
 
 def _node_matrix(gltf: GltfFile, node: dict, where: str) -> np.ndarray:
@@ -78,8 +94,13 @@ def _node_matrix(gltf: GltfFile, node: dict, where: str) -> np.ndarray:
 
 
 def mesh_instances(gltf: GltfFile) -> list[tuple[int, np.ndarray]]:
-    """(mesh index, world transform) of every node with a mesh in the scene drawn: ``scene``, else scene 0,
-    else every root node."""
+    """(mesh index, world transform) of every node with a mesh in the scene drawn."""
+    return [(node["mesh"], world) for _, node, world in scene_walk(gltf) if "mesh" in node]
+
+
+def scene_walk(gltf: GltfFile) -> list[tuple[int, dict, np.ndarray]]:
+    """(node index, node, world transform) of every node of the scene drawn, depth first: ``scene``, else
+    scene 0, else every root node."""
     nodes = gltf.items("nodes")
     scenes = gltf.items("scenes")
     if scenes:
@@ -91,7 +112,7 @@ def mesh_instances(gltf: GltfFile) -> list[tuple[int, np.ndarray]]:
         roots, where = [i for i in range(len(nodes)) if i not in children], "the root nodes"
     if not isinstance(roots, list):
         raise gltf.fail(f"{where}: 'nodes' is not a list; the file is corrupt")
-    found: list[tuple[int, np.ndarray]] = []
+    found: list[tuple[int, dict, np.ndarray]] = []
     stack = [(root, np.identity(4), (), where) for root in reversed(roots)]
     while stack:
         index, parent, ancestors, referrer = stack.pop()
@@ -102,7 +123,7 @@ def mesh_instances(gltf: GltfFile) -> list[tuple[int, np.ndarray]]:
         world = parent @ _node_matrix(gltf, node, name)
         if "mesh" in node:
             gltf.item("meshes", node["mesh"], name)
-            found.append((node["mesh"], world))
+        found.append((index, node, world))
         children = node.get("children", [])
         if not isinstance(children, list):
             raise gltf.fail(f"{name}: 'children' is not a list; the file is corrupt")
@@ -199,12 +220,13 @@ def read_gltf_mesh(gltf: GltfFile) -> GltfMesh:
     path = gltf.path
     notices: list[str] = []
     _check_extensions(gltf, notices)
-    instances = mesh_instances(gltf)
+    walked = scene_walk(gltf)
+    instances = [(index, node["mesh"], world) for index, node, world in walked if "mesh" in node]
     if not instances:
         raise gltf.fail("the scene holds no mesh (no node refers to one); export the head as a mesh with UVs")
     material_index, uv_set, uv_transform = "unset", 0, None
-    parts, without_uv, skipped_modes, morphs = [], [], set(), False
-    for mesh_index, world in instances:
+    parts, origins, without_uv, skipped_modes = [], [], [], set()
+    for node_index, mesh_index, world in instances:
         primitives = gltf.item("meshes", mesh_index, "a node").get("primitives")
         if not isinstance(primitives, list) or not primitives:
             raise gltf.fail(f"{_primitive_name(gltf, mesh_index, 0).rsplit(',', 1)[0]} has no primitives; "
@@ -221,7 +243,6 @@ def read_gltf_mesh(gltf: GltfFile) -> GltfMesh:
                     if name in ("KHR_draco_mesh_compression", "EXT_meshopt_compression"):
                         raise gltf.fail(f"{where} is compressed with {name}, which dermis does not read "
                                         "(decompress it, for example with gltf-transform)")
-            morphs |= bool(primitive.get("targets"))
             material = None
             if "material" in primitive:
                 material = gltf.item("materials", primitive["material"], where)
@@ -243,6 +264,7 @@ def read_gltf_mesh(gltf: GltfFile) -> GltfMesh:
             elif primitive.get("material") != material_index:
                 notices.append(f"{path}: {where} has another material; the first primitive's maps are used for all")
             parts.append(part)
+            origins.append(GltfPart(node_index, mesh_index, p, len(part[0]), len(part[3]), world))
     if not parts:
         if without_uv:
             raise gltf.fail(f"{without_uv[0]}: no TEXCOORD_{uv_set}; dermis needs UVs for its maps "
@@ -254,14 +276,12 @@ def read_gltf_mesh(gltf: GltfFile) -> GltfMesh:
                        f"({without_uv[0]}{', ...' if len(without_uv) > 1 else ''})")
     if skipped_modes:
         notices.append(f"{path}: primitives of mode {', '.join(sorted(skipped_modes))} left out (dermis draws triangles)")
-    if morphs:
-        notices.append(f"{path}: morph targets are not applied; the mesh is drawn in its base shape")
-    if gltf.items("skins"):
-        notices.append(f"{path}: skins are not applied; the mesh is drawn in its bind pose")
     if len(parts) > 1:
         notices.append(f"{path}: {len(parts)} primitives merged into one mesh")
     material = None if material_index in ("unset", None) else gltf.item("materials", material_index, "a primitive")
-    return _merge(gltf, parts, material, uv_set, uv_transform, notices)
+    merged = _merge(gltf, parts, material, uv_set, uv_transform, notices)
+    merged.parts, merged.scene_nodes = origins, frozenset(index for index, _, _ in walked)
+    return merged
 
 
 def _read_primitive(gltf: GltfFile, primitive: dict, attributes: dict, uv_set: int, world: np.ndarray, where: str):

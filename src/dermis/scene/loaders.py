@@ -38,10 +38,17 @@ def check_uv_origin(origin: str) -> str:
     return origin
 
 
-def smooth_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals, shared by every copy of a position (so UV seams stay smooth)."""
+def weld_positions(positions: np.ndarray) -> np.ndarray:
+    """Each vertex's index among the distinct positions (to a micrometre-ish rounding): UV seams' copies share one."""
     _, weld = np.unique(np.round(positions, 6), axis=0, return_inverse=True)
-    weld = weld.reshape(-1)
+    return weld.reshape(-1)
+
+
+def smooth_normals(positions: np.ndarray, indices: np.ndarray, weld: np.ndarray | None = None) -> np.ndarray:
+    """Area-weighted vertex normals, shared by every copy of a position (so UV seams stay smooth).
+    ``weld``: :func:`weld_positions` of the shape, when it is known already (a morph target's moved shape
+    keeps its base's)."""
+    weld = weld_positions(positions) if weld is None else weld
     tri = positions[indices]
     face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # length = 2 * area
     acc = np.zeros((weld.max() + 1, 3))
@@ -130,16 +137,21 @@ def _obj_geometry(path: Path, notices: list[str]):
 
 
 def _gltf_geometry(path: Path, notices: list[str]):
-    """The same for a glTF 2.0 file (scene.gltf_mesh), UVs as stored (top-left origin)."""
+    """The same for a glTF 2.0 file (scene.gltf_mesh), UVs as stored (top-left origin), and its rig
+    (scene.gltf_rig; None without one): then the positions and normals are the rig's rest shape."""
     from .gltf_data import GltfFile
     from .gltf_material import material_maps
     from .gltf_mesh import read_gltf_mesh
+    from .gltf_rig import read_gltf_rig
 
     gltf = GltfFile(path)
     mesh = read_gltf_mesh(gltf)
     notices.extend(mesh.notices)
+    rigged = read_gltf_rig(gltf, mesh, notices, smooth_normals, weld_positions)
     maps = material_maps(gltf, mesh.material, notices)
-    return mesh.positions, mesh.normals, mesh.uvs, mesh.indices, mesh.double_sided, maps
+    if rigged is None:
+        return mesh.positions, mesh.normals, mesh.uvs, mesh.indices, mesh.double_sided, maps, None
+    return rigged.positions, rigged.normals, mesh.uvs, rigged.indices, mesh.double_sided, maps, rigged.rig
 
 
 MAX_UV = 1e6  # texture coordinates: a scan's lie in [0, 1]; tiling rarely passes a few hundred
@@ -199,6 +211,15 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
     format's own convention. A mesh without UVs is refused: its maps could not be placed.
     ``confine``: the mesh file and every file it names must lie inside this folder (dermis.user_paths).
     """
+    mesh, maps, _ = load_rigged_mesh(path, uv_origin, notices, confine)
+    return mesh, maps
+
+
+def load_rigged_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str] | None = None,
+                     confine: str | Path | None = None):
+    """:func:`load_mesh`, and the file's rig: ``(Mesh, maps, Rig or None)``. The Mesh is the rig's rest
+    pose (``deform(rig, rest_pose(rig))`` gives its positions, normals and tangents back), its vertices
+    the rig's, in the same order. An OBJ, or a glTF without morph targets, skins or animations: None."""
     path = Path(path)
     notices = notices if notices is not None else []
     suffix = path.suffix.lower()
@@ -213,8 +234,9 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
     if suffix == ".obj":
         check_obj_text(path, notices)
         positions, file_normals, uv, indices, double_sided, maps = _obj_geometry(path, notices)
+        rig = None
     else:
-        positions, file_normals, uv, indices, double_sided, maps = _gltf_geometry(path, notices)
+        positions, file_normals, uv, indices, double_sided, maps, rig = _gltf_geometry(path, notices)
     validate_arrays(str(path), positions, None, uv, indices)
     validate_float32_geometry(str(path), positions, indices)
     indices = _drop_degenerate_triangles(positions, indices, path, notices)
@@ -244,4 +266,14 @@ def load_mesh(path: str | Path, uv_origin: str | None = None, notices: list[str]
         name=path.stem,
         double_sided=double_sided,
     )
-    return mesh, maps
+    return mesh, maps, _rest_framed(rig, mesh)
+
+
+def _rest_framed(rig, mesh: Mesh):
+    """The rig given the rest mesh's normals and MikkTSpace tangents as its bind frame."""
+    if rig is None:
+        return None
+    from ..animation.pose import rest_pose
+    from ..animation.rig import with_rest_frame
+
+    return with_rest_frame(rig, rest_pose(rig), mesh.normals, mesh.tangents)

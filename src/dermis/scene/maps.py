@@ -46,6 +46,12 @@ MAP_KINDS: dict[str, MapKind] = {
         MapKind("perspiration", LINEAR, (0.0,), "noise map of sweat beads, paper §4"),
         MapKind("curvature", LINEAR, (0.0,), "surface curvature / 1 per mm (dermis bake curvature), for the "
                 "pre-integrated diffuse; without it, curvature comes from screen derivatives"),
+        MapKind("wrinkles", LINEAR, (0.5, 0.5, 1.0), "tangent-space normal map of the expressions' folds along "
+                "Langer's lines (as `normal`), shown where the wrinkle mask times the expressions' weights is"),
+        MapKind("wrinkle-mask", LINEAR, (0.0, 0.0, 0.0, 0.0), "RGBA: where the folds of each wrinkle region are "
+                "(dermis.animation.expressions.WRINKLE_REGIONS: forehead, glabella, crow's feet, nasolabial)"),
+        MapKind("blood-mask", LINEAR, (0.0, 0.0, 0.0, 0.0), "RGBA: where each blood region's haemoglobin changes "
+                "with the expressions (dermis.animation.expressions.BLOOD_REGIONS), Jimenez et al. 2010"),
     )
 }
 
@@ -114,4 +120,7 @@ def load_map(kind: str, path: str | Path, color_space: str | None = None,
         raise DermisError(f"{path}: the '{kind}' map contains NaN or infinite values")
     if len(spec.neutral) == 3 and data.shape[2] < 3:  # a grey (or grey and alpha) file of a colour kind
         data = np.ascontiguousarray(np.repeat(data[..., :1], 3, axis=2))
+    if len(spec.neutral) == 4 and data.shape[2] < 4:  # a region mask with fewer regions: the rest are none
+        data = np.ascontiguousarray(np.concatenate(
+            [data, np.zeros((*data.shape[:2], 4 - data.shape[2]), data.dtype)], axis=2))
     return MapImage(kind, data, space, str(path))

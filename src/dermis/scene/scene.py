@@ -13,6 +13,11 @@ Scene file::
                                       # environment folder, relative to this file; none: the procedural studio
     landmarks = "head-landmarks.json" # named points on the mesh (dermis.scene.landmarks), relative to this file
     labels = "head-labels.png"        # face-parsing ids in UV space, 8-bit grey (dermis.scene.face_labels)
+    [morphs]                          # the scene's own expression: a weight per morph target of the mesh
+    smile = 0.5
+    [expressions.smile]               # what a morph target folds and flushes (animation/expressions.py):
+    wrinkles = [0, 0, 1, 1]           # 0..1 for the wrinkle-mask's regions (forehead, glabella, crow's feet, nasolabial)
+    blood = [0, 0.5, -0.3, 0]         # haemoglobin change in the blood-mask's (forehead, cheeks, perioral, chin)
     [maps]
     color = "Map-COL.jpg"                                  # colour space: the kind's default
     specular = { path = "Map-SPEC.jpg", color_space = "srgb" }
@@ -45,7 +50,7 @@ from ..settings import RenderSettings, SceneSettings, layered_params, preset_lig
 from ..user_paths import kind_of
 from .camera import CameraSpec, check_view
 from .lights import LIGHT_RIGS, Light
-from .loaders import check_uv_origin, load_mesh
+from .loaders import check_uv_origin, load_rigged_mesh
 from .maps import MapImage, MapRequest, load_map
 from .mesh import Mesh
 from .scene_file import scene_file_settings
@@ -73,6 +78,9 @@ class Scene:
     # what gives the scene's landmarks and labels, {"landmarks": ..., "labels": ...}: called when one of them
     # is first asked for (a render never does; the default head's take seconds the first time on a machine)
     annotations: Callable[[], dict] | None = None
+    rig: object = None  # a dermis.animation.rig.Rig: morph targets, a skin, animations; None: a still mesh
+    expressions: tuple = ()  # of dermis.animation.expressions.Expression, named like the rig's morph targets
+    morphs: dict = field(default_factory=dict)  # the scene file's [morphs]: its own resting expression
 
     @cached_property
     def landmarks(self) -> tuple:
@@ -149,6 +157,28 @@ def _scene_annotations(settings: dict, mesh: Mesh) -> dict:
     return found
 
 
+def _default_head_rig(mesh: Mesh):
+    """The default head's expressions as morph targets, and what each folds and flushes."""
+    from .default_head_expressions import DEFAULT_EXPRESSIONS, default_head_rig
+
+    return default_head_rig(mesh), DEFAULT_EXPRESSIONS
+
+
+def _checked_expressions(settings: dict, rig, expressions: tuple, source) -> tuple:
+    """The scene's expressions (its file's [expressions] over the mesh's own), and its [morphs], checked
+    against the rig's morph targets: a name that is none of them would do nothing."""
+    names = tuple(rig.morph_names) if rig is not None else ()
+    given = settings.get("expressions", ())
+    for kind, entries in (("[morphs]", settings.get("morphs", {})), ("[expressions]", [e.name for e in given])):
+        for name in entries:
+            if name not in names:
+                has = f"its morph targets are {', '.join(names[:12])}" if names else "the mesh has no morph targets"
+                raise DermisError(f"{source}: {kind} names '{name[:60]}', which is not a morph target of the mesh; {has}")
+    own = {e.name: e for e in expressions}
+    own.update({e.name: e for e in given})
+    return tuple(own.values())
+
+
 def load_scene(
     source: str | Path | None = None,
     *,
@@ -218,12 +248,14 @@ def load_scene(
         if settings.get("uv_origin"):
             notices.append("--uv-origin is ignored for the embedded default head")
         mesh, embedded = default_head()
+        rig, expressions = _default_head_rig(mesh)
         scene_units = 1.0  # the default head is modelled in metres
         label = "default head"
         default_annotations = _default_head_annotations
     else:
         mesh_confine = confine if mesh_path is not source else None
-        mesh, embedded = load_mesh(mesh_path, settings.get("uv_origin"), notices, confine=mesh_confine)
+        mesh, embedded, rig = load_rigged_mesh(mesh_path, settings.get("uv_origin"), notices, confine=mesh_confine)
+        expressions = ()
         label = str(source)
         if "units_per_meter" not in settings:
             scene_units = estimate_units_per_meter(mesh.positions)
@@ -234,6 +266,7 @@ def load_scene(
         mesh = replace(mesh, double_sided=settings["double_sided"])
 
     given = _scene_annotations(settings, mesh)  # read and checked now, where they enter
+    expressions = _checked_expressions(settings, rig, expressions, source)
     loaded = dict(embedded)
     for request in settings["maps"] + list(maps or []):
         loaded[request.kind] = load_map(request.kind, request.path, request.color_space, notices)
@@ -261,4 +294,7 @@ def load_scene(
         skin=settings.get("skin", DEFAULT_SKIN),
         settings=own,
         annotations=lambda: {**default_annotations(), **given},
+        rig=rig,
+        expressions=expressions,
+        morphs=settings.get("morphs", {}),
     )

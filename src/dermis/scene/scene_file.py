@@ -25,10 +25,12 @@ from .units import check_units
 MAX_COORDINATE = 1e7  # camera and light coordinates, in mesh units: beyond this float32 view math breaks
 
 TOP_KEYS = ("mesh", "uv_origin", "units_per_meter", "double_sided", "environment", "maps", "camera", "lights",
-            "params", "techniques", "skin", "shading", "look", "landmarks", "labels")
+            "params", "techniques", "skin", "shading", "look", "landmarks", "labels", "morphs", "expressions")
 CAMERA_KEYS = ("view", "fov", "position", "target")
 LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "shadows", "space")
 MAP_KEYS = ("path", "color_space")
+EXPRESSION_KEYS = ("wrinkles", "blood")
+MAX_MORPH_WEIGHT = 1e3  # glTF leaves weights unbounded; past this a shape is surely a typo
 
 
 class _Where:
@@ -81,6 +83,27 @@ def _camera(data, where: _Where) -> CameraSpec:
         raise DermisError(f"{where('camera')}: position and target are the same point; the camera must look "
                           "from somewhere else")
     return spec
+
+
+def _region_row(value, where: str, lo: float, hi: float) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != 4:
+        raise DermisError(f"{where}: expected 4 numbers, one a region, got {_type_name(value)} {_show(value)}")
+    return tuple(number(v, where, lo, hi) for v in value)
+
+
+def _expressions(data, where: _Where) -> tuple:
+    """[expressions.NAME]: what the morph target NAME folds (``wrinkles``, 0..1 a region of the wrinkle mask)
+    and how it moves the blood (``blood``, a haemoglobin change a region of the blood mask)."""
+    from ..animation.expressions import Expression
+
+    found = []
+    for name, entry in table(data, where("expressions")).items():
+        here = where(f"expressions.{name[:40]}")
+        entry = table(entry, here, EXPRESSION_KEYS)
+        found.append(Expression(name, "from the scene file",
+                                _region_row(entry.get("wrinkles", [0, 0, 0, 0]), f"{here}.wrinkles", 0.0, 1.0),
+                                _region_row(entry.get("blood", [0, 0, 0, 0]), f"{here}.blood", -10.0, 10.0)))
+    return tuple(found)
 
 
 def scene_file_settings(path: Path, confine=None) -> dict:
@@ -138,6 +161,11 @@ def scene_file_settings(path: Path, confine=None) -> dict:
         settings["skin"] = medium_from_table(data["skin"], where("skin"))
     if "look" in data:  # a look file (dermis.look): applied before this file's own [params] and [techniques]
         settings["look"] = read_look(file_path(data["look"], base, where("look"), confine))
+    if "morphs" in data:  # the scene's own expression: morph target -> weight (checked against the mesh later)
+        settings["morphs"] = {name: number(w, where(f"morphs.{name[:40]}"), -MAX_MORPH_WEIGHT, MAX_MORPH_WEIGHT)
+                              for name, w in table(data["morphs"], where("morphs")).items()}
+    if "expressions" in data:
+        settings["expressions"] = _expressions(data["expressions"], where)
     settings["params"] = table(data.get("params", {}), where("params"))
     settings["techniques"] = {name: boolean(on, where(f"techniques.{name[:40]}"))
                               for name, on in table(data.get("techniques", {}), where("techniques")).items()}

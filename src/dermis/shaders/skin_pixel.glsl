@@ -8,6 +8,7 @@
 #include "surface_point.glsl"
 #include "light_visibility.glsl"
 #include "skin_albedo.glsl"
+#include "skin_expression.glsl"
 #include "skin_backscatter.glsl"
 #include "skin_pre_integrated.glsl"
 #include "skin_specular.glsl"
@@ -67,6 +68,10 @@ SkinPixel read_skin_pixel(SurfacePoint s, LightVisibility vis) {
     vec4 masks = SAMPLE_MAP(t_mask_pack, p.uv);
     vec4 normals = SAMPLE_MAP(t_normal_pack, p.uv);
     p.n_detail = decode_normal_xy(normals.xy);
+#ifdef TECH_WRINKLES
+    float folded = wrinkle_amount(SAMPLE_MAP(t_wrinkle_mask, p.uv), u_expression_wrinkles) * u_wrinkle_strength;
+    p.n_detail = wrinkled_normal(p.n_detail, decode_normal_map(SAMPLE_MAP(t_wrinkles, p.uv).rgb, 1.0), folded);
+#endif
     p.N_blurred = tangent_to_world(decode_normal_xy(normals.zw), p.N_geom, s.tangent);
     p.luminance = lit_fraction(p.N_blurred, p.world_pos, vis);
 
@@ -79,6 +84,9 @@ SkinPixel read_skin_pixel(SurfacePoint s, LightVisibility vis) {
     p.N_spec = tangent_to_world(scale_normal_tilt(p.n_detail, detail * u_detail_highlight), p.N_geom, s.tangent);
 
     p.albedo = SAMPLE_MAP(t_color, p.uv).rgb;
+#ifdef TECH_BLOOD_FLOW
+    p.albedo = blood_flow_albedo(p.albedo, blood_change(SAMPLE_MAP(t_blood_mask, p.uv), u_expression_blood) * u_blood_flow);
+#endif
     p.shape_mm = u_skin_shape_mm.rgb;   // the scene's skin, one length for all of it
 #ifdef TECH_SKIN_ALBEDO
     p.shape_mm = skin_shape_length_mm(p.albedo, u_mean_free_path_mm);   // each texel's own, from its albedo

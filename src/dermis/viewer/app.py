@@ -35,6 +35,7 @@ from .adaptive import AdaptiveResolution
 from .compare_view import KINDS, LAYOUTS, CompareView, split_column
 from .camera import VIEW_ORDER, Orbit, drag_light, light_angles, light_vector
 from .hot_reload import ShaderWatcher, drop_programs
+from .timeline import Timeline
 from .panel import PANEL_WIDTH, Panel
 
 DIVIDER_GRAB = 6  # window pixels either side of compare mode's divider that grab it
@@ -199,6 +200,8 @@ class Viewer:
             self.pipeline = "texture-space"
         self.show_ui = show_ui
         self.renderer = self._make_renderer(scene)
+        self.timeline = Timeline.of(scene)
+        self.pose = None  # the pose of the last render (what the morph sliders show)
         self._scene_lights = scene.lights
         self._camera_base = scene.camera
         self.orbit = self._framed_orbit(self._camera_base)
@@ -267,6 +270,7 @@ class Viewer:
                                                    "shadow_size": self.reference.shadow_size}
         renderer = Renderer(scene, size=self.image_rect()[2:], ctx=self.ctx, **extra)
         renderer.profile = True  # pass times for the panel (costs a GPU sync per pass)
+        self._shadow_size = renderer.shadow_size  # at rest; halved while the image is reduced
         return renderer
 
     def _buffer_size(self) -> tuple[int, int]:
@@ -352,6 +356,27 @@ class Viewer:
             self.layer = "final"
         self.changed()
 
+    def play(self, on: bool = True) -> None:
+        """Play the scene's animation (looping) or pause it."""
+        self.timeline.play(on)
+        self.changed()
+
+    def seek(self, seconds: float) -> None:
+        self.timeline.seek(seconds)
+        self.changed()
+
+    def choose_animation(self, index: int) -> None:
+        self.timeline.choose(index)
+        self.changed()
+
+    def set_morph(self, name: str, weight: float) -> None:
+        """A morph target's slider (over the animation, as --morph is)."""
+        if name not in self.timeline.morph_names:
+            self.status = f"the scene has no morph target '{name}'"
+            return
+        self.timeline.set_morph(name, weight)
+        self.changed()
+
     def set_target_fps(self, fps: float) -> None:
         """The frame rate held while dragging by rendering smaller (0: always full resolution)."""
         from .adaptive import MAX_TARGET_FPS
@@ -433,6 +458,7 @@ class Viewer:
             return
         self.renderer.release()
         self.renderer = renderer
+        self.timeline = Timeline.of(scene)
         if self.compare.kind == "reference":
             self.compare.kind = "off"
         self._scene_lights = scene.lights
@@ -605,7 +631,8 @@ class Viewer:
     def moving(self) -> bool:
         """The view, the key light or one of the panel's controls is being dragged now."""
         dragging = self._drag is not None and self._drag[0] != "divider"  # the divider only composes
-        return dragging or (self.show_ui and self.panel.active)
+        # a playing animation holds the frame rate as a drag does (the reduced size while it plays)
+        return dragging or (self.show_ui and self.panel.active) or self.timeline.playing
 
     def render_scene(self, moving: bool = False) -> None:
         """Render with the renderer (the one of ``dermis render``) and show the image; keep the last good one
@@ -616,8 +643,13 @@ class Viewer:
         self.ctx.scissor = None
         start = time.perf_counter()
         try:
+            self.pose = self.timeline.pose(renderer.scene)
+            renderer.set_pose(self.pose)
             full = self.image_rect()[2:]
             size = self.adaptive.size(full, moving)
+            # a reduced image gets shadow maps of half the resolution: their cost is the frame's fixed part,
+            # which the reduced size cannot lower (the pose or the view moves them every frame)
+            renderer.set_shadow_size(self._shadow_size // 2 if size != full else self._shadow_size)
             if self.compare.kind == "reference":
                 image = self._render_against_reference()
                 full = size = image.shape[1], image.shape[0]  # the reference's own size: never "reduced"
@@ -743,6 +775,8 @@ class Viewer:
             self.fps = (len(self._frame_times) - 1) / span if span > 0 else 0.0
         if self.watcher.poll():
             self.reload_shaders()
+        if self.timeline.advance(dt):
+            self.dirty = True
         self._reframe()
         moving = self.moving
         if self.reduced and not moving:

@@ -136,6 +136,7 @@ class Panel:
         self._status()
         self._view()
         self._light()
+        self._animation()
         self._compare()
         self._sections()
         self._scene()
@@ -255,6 +256,36 @@ class Panel:
             imgui.set_tooltip("back to the scene's own lights")
         imgui.same_line()
         imgui.text_colored(GREY, f"key: {key.type}, {key.space} space; {len(v.renderer.scene.lights)} lights")
+
+    def _animation(self) -> None:
+        """The timeline of the scene's animation and a slider per morph target (expressions named as such)."""
+        v = self.viewer
+        t = v.timeline
+        if not t.morph_names and not t.has_animation:
+            return
+        if not imgui.collapsing_header("Animation and expressions", imgui.TreeNodeFlags_.default_open):
+            return
+        frame_width = imgui.calc_item_width()
+        if t.has_animation:
+            picked = self._combo("animation", t.animations, t.animations[t.animation])
+            if picked is not None:
+                v.choose_animation(t.animations.index(picked))
+            if imgui.button("pause" if t.playing else "play"):
+                v.play(not t.playing)
+            self._record("animation", "play")
+            imgui.same_line()
+            changed, seconds = imgui.slider_float("time", t.time, 0.0, max(t.duration, 1e-3), "%.2f s")
+            self._record("animation", "time", frame_width)
+            if changed:
+                v.seek(seconds)
+        expressions = {e.name: e.doc for e in getattr(v.renderer.scene, "expressions", ())}
+        for name in t.morph_names:
+            changed, weight = imgui.slider_float(name, t.weight(name, v.pose), 0.0, 1.0, "%.2f")
+            self._record("morph", name, frame_width)
+            if imgui.is_item_hovered() and name in expressions:
+                imgui.set_tooltip(expressions[name])
+            if changed:
+                v.set_morph(name, weight)
 
     def _compare(self) -> None:
         """Compare mode: what the other side shows, the layout, and against the reference its FLIP."""
