@@ -451,6 +451,8 @@ QUOTES = (
     ("src/dermis/params.py",
      "costs the physical pass {{ ratios([(r.physical_penumbra_ms, r.paper_ms) for r in M.bench.penumbra.runs]) }}x the "
      "paper's where the look without it costs {{ ratios([(r.physical_ms, r.paper_ms) for r in M.bench.penumbra.runs]) }}x"),
+    ("README.md", "costs {{ num(M.animation.latest.frame.ratio_to_still_turning, 'x') }} the still head's frame whose view moves"),
+    ("README.md", "and {{ num(M.animation.latest.frame.ratio_to_still, 'x') }} the same still frame repeated"),
 )
 
 _SPEC = re.compile(r"^(?P<expr>.*?)\s*:\s*(?P<spec>[<>=^]?[+ -]?#?0?\d*[,_]?(?:\.\d+)?[eEfFgGdn%]?)\s*$", re.S)

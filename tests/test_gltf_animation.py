@@ -668,3 +668,59 @@ def test_fuzzed_rigs_end_in_one_line(tmp_path, seed):
         for name in animation_names(rig):
             for t in (0.0, 0.5, 3.0):
                 deform(rig, evaluate_pose(rig, name, t))
+
+
+def test_a_skinned_file_renders_posed_as_its_cpu_deformation_and_from_the_command_line(tmp_path, ctx):
+    """The GPU deformation through the renderer (vertex buffer and visibility table) against the NumPy one."""
+    from dataclasses import replace
+
+    from typer.testing import CliRunner
+
+    from dermis.cli import app
+    from dermis.render.renderer import Renderer
+    from dermis.scene.scene import load_scene
+
+    g = _strip()
+    _bend(g, math.radians(50))
+    path = g.write(tmp_path / "strip.glb")
+    scene = load_scene(path, units_per_meter=1.0)
+    scene.mesh = replace(scene.mesh, double_sided=True)
+    scene.camera = replace(scene.camera, position=(0.0, 1.0, 3.0), target=(0.0, 1.0, 0.0))  # not framed by bounds
+    scene.params.set_technique("shadows", False)  # their fit follows a box that holds the pose, not the pose's own
+    pose = evaluate_pose(scene.rig, "bend", 1.0)
+    with Renderer(scene, size=(96, 96), ctx=ctx) as r:
+        still = r.render()
+        r.set_pose(pose)
+        gpu = r.render()
+        posed = r.posed_mesh()
+    with Renderer(replace(scene, mesh=posed, rig=None), size=(96, 96), ctx=ctx) as r:
+        cpu = r.render()
+    moved = np.abs(still.astype(int) - gpu.astype(int)).max(axis=-1) > 3
+    same = np.abs(cpu.astype(int) - gpu.astype(int)).max(axis=-1) <= 2
+    assert moved.mean() > 0.05 and same.mean() > 0.999
+    result = CliRunner().invoke(app, ["render", str(path), "--units-per-meter", "1", "--size", "48x48",
+                                      "--animation", "bend", "--time", "0:2", "--fps", "1",
+                                      "--out", str(tmp_path / "bend.png")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "bend_0000.png").is_file() and (tmp_path / "bend_0001.png").is_file()
+
+
+@pytest.mark.parametrize("skinned", [False, True])
+def test_the_posed_bounds_hold_the_posed_mesh(tmp_path, skinned):
+    """The shadow maps' fit follows a box that must hold the posed mesh whatever the pose."""
+    from dermis.animation.rig import posed_bounds
+
+    if skinned:
+        g = _strip()
+        _bend(g, math.radians(80))
+    else:
+        g = _morphed_grid(names=("bulge", "dent"))
+        add_targets(g, g.doc["meshes"][0]["primitives"][0], [{"POSITION": BULGE}, {"POSITION": -3 * BULGE}])
+    _, rig, _ = _load(g, tmp_path)
+    rng = np.random.default_rng(5)
+    for t in (0.0, 0.5, 1.0):
+        pose = evaluate_pose(rig, "bend", t) if skinned else Pose(rng.uniform(-2, 2, rig.morph_count),
+                                                                  np.zeros((0, 4, 4)))
+        positions, _, _ = deform(rig, pose)
+        lo, hi = posed_bounds(rig, pose)
+        assert (positions >= lo - 1e-6).all() and (positions <= hi + 1e-6).all()

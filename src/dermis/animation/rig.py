@@ -20,6 +20,7 @@ smooth normals of the target's shape minus those of the base), as an exporter wo
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -86,6 +87,38 @@ class Rig:
 
     def morph_index(self, name: str) -> int:
         return self.morph_names.index(name)
+
+    @cached_property
+    def morph_reach(self) -> np.ndarray:
+        """(K,) the farthest each target moves a vertex (bind space): what a weight can add to the bounds."""
+        if not self.morph_count:
+            return np.zeros(0)
+        return np.linalg.norm(self.morph_positions, axis=2).max(axis=1).astype(np.float64)
+
+    @cached_property
+    def slot_boxes(self) -> np.ndarray:
+        """(S, 2, 3) the bind-space box of the vertices each skin slot moves (empty slots: a point at 0)."""
+        boxes = np.zeros((self.slot_count, 2, 3))
+        for s in range(self.slot_count):
+            moved = ((self.joints == s) & (self.joint_weights > 0)).any(axis=1)
+            if moved.any():
+                boxes[s] = self.bind_positions[moved].min(axis=0), self.bind_positions[moved].max(axis=0)
+        return boxes
+
+
+def posed_bounds(rig: Rig, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
+    """A box that holds the posed mesh, without deforming it (the shadow maps' fit, every frame): the bind
+    box grown by the farthest the weighted targets reach, through each slot's matrix. A skinned vertex is
+    a blend of its slots' images, so it lies inside the union of their boxes."""
+    grow = float(np.abs(np.asarray(pose.weights, np.float64)) @ rig.morph_reach) if rig.morph_count else 0.0
+    if not rig.skinned:
+        return rig.bind_positions.min(axis=0) - grow, rig.bind_positions.max(axis=0) + grow
+    corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    for box, matrix in zip(rig.slot_boxes, np.asarray(pose.slot_matrices, np.float64)):
+        points = np.where(corners, box[1] + grow, box[0] - grow) @ matrix[:3, :3].T + matrix[:3, 3]
+        lo, hi = np.minimum(lo, points.min(axis=0)), np.maximum(hi, points.max(axis=0))
+    return lo, hi
 
 
 def blended_matrices(rig: Rig, pose: Pose) -> np.ndarray | None:

@@ -286,15 +286,20 @@ class Renderer:
         self._uploaded_values, self._frame_key, self._projections = None, None, []
         self._shadows_key = None  # the frame key the shadow atlas was drawn for
         self._frame_ubo = self.ctx.buffer(reserve=4096)
-        self._bounds = lo, hi = scene.mesh.bounds()  # the uploaded mesh's, once
+        self._bounds = lo, hi = scene.mesh.bounds()  # the uploaded mesh's, once: the camera frames the rest
         self._center = (lo + hi) / 2.0
         self._radius = float(np.linalg.norm(hi - lo)) / 2.0
-        # the shadow maps cover the occluders too (shadow casters that are not drawn)
-        self._occluders = []
+        self._occluders = []  # shadow casters that are not drawn
         for positions, indices in getattr(scene, "occluders", ()):
             vbo = self.ctx.buffer(np.ascontiguousarray(positions, np.float32).tobytes())
             ibo = self.ctx.buffer(np.ascontiguousarray(indices, np.uint32).tobytes())
             self._occluders.append((vbo, ibo))
+        self._fit_shadows(self._bounds)
+
+    def _fit_shadows(self, bounds) -> None:
+        """The sphere the shadow maps cover: the mesh's box (posed: it may move past the rest's) and the occluders."""
+        lo, hi = (np.asarray(b, np.float64) for b in bounds)
+        for positions, _ in getattr(self.scene, "occluders", ()):
             lo, hi = np.minimum(lo, np.min(positions, axis=0)), np.maximum(hi, np.max(positions, axis=0))
         self._shadow_center, self._shadow_radius = (lo + hi) / 2.0, float(np.linalg.norm(hi - lo)) / 2.0
 
@@ -370,6 +375,9 @@ class Renderer:
                 self._deformer = Deformer(self.ctx, rig, self._vbo, self._vertex_table)
             self._deformer.apply(pose)
             self._expression = expression_weights(self.scene, pose)
+        from ..animation.rig import posed_bounds
+
+        self._fit_shadows(self._bounds if pose is None else posed_bounds(rig, pose))
         self._pose_key, self._pose, self._posed_mesh = key, pose, None
         self._shadows_key = None  # the shadow maps see the new shape
         self._frame_key = None
