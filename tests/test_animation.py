@@ -90,11 +90,15 @@ def test_the_gpu_pose_matches_the_cpu_deformed_mesh(head, ctx):
     params = head.params.copy()
     params.set_technique("wrinkles", False)
     params.set_technique("blood-flow", False)
+    params.set_technique("shadows", False)  # their fit follows a box that holds the pose, not the pose's own
     with Renderer(head, size=SIZE, ctx=ctx) as r:
         r.set_pose(pose)
+        camera = r.camera()  # framed on the rest mesh, kept while it moves
         gpu = r.render(params)
         posed = r.posed_mesh()
-    with Renderer(replace(head, mesh=posed), size=SIZE, ctx=ctx) as r:
+    still = replace(head, mesh=posed, rig=None,
+                    camera=replace(head.camera, position=tuple(camera.position), target=tuple(camera.target)))
+    with Renderer(still, size=SIZE, ctx=ctx) as r:
         cpu = r.render(params)
     assert differs(gpu, cpu, level=2) <= 3
 
@@ -211,3 +215,24 @@ def test_the_viewer_plays_the_animation_and_its_sliders_pose_the_face():
         assert "grin" in viewer.status
     finally:
         viewer.close()
+
+
+def test_the_texture_space_pipeline_and_transmittance_light_the_posed_face(head, ctx):
+    """The UV-space light is lit from the deformed vertex buffer, the transmittance's depths from the posed shadow maps."""
+    from dermis.animation.pose import evaluate_pose
+    from dermis.render.renderer import Renderer
+
+    params = head.params.copy()
+    params.set_technique("transmittance", True)
+    with Renderer(head, size=SIZE, ctx=ctx) as r:
+        still = r.render(params, pipeline="texture-space", ts_size=256, encoding="linear")
+        r.set_pose(evaluate_pose(head.rig, morphs={"jaw_open": 1.0}))
+        posed = r.render(params, pipeline="texture-space", ts_size=256, encoding="linear")
+        irradiance = r.render(params, layer="texture-space-irradiance", pipeline="texture-space", ts_size=256,
+                              encoding="linear")
+        r.set_pose(None)
+        rest = r.render(params, layer="texture-space-irradiance", pipeline="texture-space", ts_size=256,
+                        encoding="linear")
+    assert np.isfinite(posed).all()
+    assert (np.abs(posed - still)[..., :3].max(axis=-1) > 1e-2).mean() > 0.01
+    assert (np.abs(irradiance - rest)[..., :3].max(axis=-1) > 1e-2).mean() > 0.005  # the light in UV space moved
