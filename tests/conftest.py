@@ -110,3 +110,24 @@ def golden(request):
     from golden import GoldenChecker
 
     return GoldenChecker(request.config.getoption("--regen-goldens"), request.node.name)
+
+
+SMALL_HEAD_SIZE = 256  # the default head's maps place their features in metres: a small texture tests the same layout
+
+
+@pytest.fixture(scope="session")
+def small_head():
+    """The default head built (not cached) with 256-texel maps: (mesh, maps), for the tests of how it is made."""
+    from dermis.scene.default_head import build_default_head
+
+    return build_default_head(SMALL_HEAD_SIZE)
+
+
+@pytest.fixture(scope="session")
+def mesh(small_head):
+    return small_head[0]
+
+
+@pytest.fixture(scope="session")
+def maps(small_head):
+    return small_head[1]

@@ -179,3 +179,31 @@ def add_animation(g: Gltf, channels: list[tuple], name: str | None = None) -> in
     g.doc.setdefault("animations", []).append({"samplers": samplers, "channels": targets,
                                                **({"name": name} if name else {})})
     return len(g.doc["animations"]) - 1
+
+
+def leaves(value, path=()):
+    """Every (path, value) of a JSON document, the containers too (for fuzzing one place at a time)."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from leaves(item, path + (key,))
+    elif isinstance(value, list):
+        for k, item in enumerate(value):
+            yield from leaves(item, path + (k,))
+    if path:
+        yield path, value
+
+
+def refused(path, *needles) -> str:
+    """Loading ``path`` stops with one line that names the file and holds each of ``needles``; that line."""
+    import pytest
+
+    from dermis.errors import DermisError
+    from dermis.scene.loaders import load_mesh
+
+    with pytest.raises(DermisError) as info:
+        load_mesh(path)
+    message = str(info.value)
+    assert "\n" not in message and str(path) in message, message
+    for needle in needles:
+        assert needle in message, message
+    return message

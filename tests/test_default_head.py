@@ -9,22 +9,8 @@ from dermis.scene import default_head as dh
 from dermis.scene.default_head import build_default_head
 from dermis.scene.maps import MAP_KINDS
 
-SIZE = 256  # the maps' features are placed in metres, so a small texture tests the same layout
+from conftest import SMALL_HEAD_SIZE as SIZE  # the maps the session's small head was built with
 
-
-@pytest.fixture(scope="module")
-def head():
-    return build_default_head(SIZE)
-
-
-@pytest.fixture(scope="module")
-def mesh(head):
-    return head[0]
-
-
-@pytest.fixture(scope="module")
-def maps(head):
-    return head[1]
 
 
 def texel(image, uv):

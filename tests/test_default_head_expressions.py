@@ -17,23 +17,9 @@ from dermis.scene.default_head_geometry import HEAD_V_EXTENT
 from dermis.scene.landmarks import landmark_positions
 from dermis.scene.maps import MAP_KINDS
 
-SIZE = 256  # the maps' features are placed in metres, so a small texture tests the same layout
+from conftest import SMALL_HEAD_SIZE as SIZE  # the maps the session's small head was built with
 MM = 1e-3
 
-
-@pytest.fixture(scope="module")
-def head():
-    return build_default_head(SIZE)
-
-
-@pytest.fixture(scope="module")
-def mesh(head):
-    return head[0]
-
-
-@pytest.fixture(scope="module")
-def maps(head):
-    return head[1]
 
 
 @pytest.fixture(scope="module")

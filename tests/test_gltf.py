@@ -12,7 +12,7 @@ import pytest
 
 from dermis.errors import DermisError
 from dermis.scene.loaders import load_mesh
-from gltf_corpus import GRID_POSITIONS, GRID_UVS, Gltf, png_bytes, textured_grid
+from gltf_corpus import GRID_POSITIONS, GRID_UVS, Gltf, leaves, png_bytes, refused, textured_grid
 
 
 def _load(path, **kwargs):
@@ -35,14 +35,6 @@ def _plain(tmp_path):
     return _load(textured_grid().write(tmp_path / "plain.glb"))[0]
 
 
-def _refused(path, *needles):
-    with pytest.raises(DermisError) as info:
-        load_mesh(path)
-    message = str(info.value)
-    assert "\n" not in message and str(path) in message, message
-    for needle in needles:
-        assert needle in message, message
-    return message
 
 
 # --- features ------------------------------------------------------------------------------------
@@ -287,19 +279,19 @@ def _set(path, value):
 def test_a_damaged_or_unreadable_document(tmp_path, patch, needles):
     g = textured_grid()
     patch(g.doc)
-    _refused(g.write(tmp_path / "a.glb"), *needles)
+    refused(g.write(tmp_path / "a.glb"), *needles)
 
 
 def test_no_texcoord_0(tmp_path):
     g = Gltf()
     g.mesh(g.primitive(uvs=None), name="head")
-    _refused(g.write(tmp_path / "a.glb"), "mesh 'head', primitive 0: no TEXCOORD_0", "unwrap the mesh first")
+    refused(g.write(tmp_path / "a.glb"), "mesh 'head', primitive 0: no TEXCOORD_0", "unwrap the mesh first")
 
 
 def test_buffer_file_missing(tmp_path):
     path = textured_grid().write(tmp_path / "head.gltf", buffer="file")
     (tmp_path / "head.bin").unlink()
-    _refused(path, "buffer 0: 'head.bin' not found beside the file")
+    refused(path, "buffer 0: 'head.bin' not found beside the file")
 
 
 def test_buffer_with_no_data(tmp_path):
@@ -307,27 +299,27 @@ def test_buffer_with_no_data(tmp_path):
     doc = dict(g.doc, buffers=[{"byteLength": len(g.blob)}])
     path = tmp_path / "empty.gltf"
     path.write_text(json.dumps(doc))
-    _refused(path, "buffer 0 has no uri", "data is missing")
+    refused(path, "buffer 0 has no uri", "data is missing")
 
 
 def test_truncated_buffer(tmp_path):
     path = textured_grid().write(tmp_path / "short.gltf", buffer="file")
     bin_path = tmp_path / "short.bin"
     bin_path.write_bytes(bin_path.read_bytes()[:50])
-    _refused(path, "buffer 0 holds 50 bytes where the file says", "truncated")
+    refused(path, "buffer 0 holds 50 bytes where the file says", "truncated")
 
 
 @pytest.mark.parametrize("extension", ["EXT_meshopt_compression", "KHR_draco_mesh_compression"])
 def test_required_extension_not_read(tmp_path, extension):
     g = textured_grid()
     g.doc["extensionsUsed"] = g.doc["extensionsRequired"] = [extension]
-    _refused(g.write(tmp_path / "a.glb"), f"the file requires {extension}, which dermis does not read")
+    refused(g.write(tmp_path / "a.glb"), f"the file requires {extension}, which dermis does not read")
 
 
 def test_an_index_past_the_vertices(tmp_path):
     g = textured_grid()
     g.doc["meshes"][0]["primitives"][0]["indices"] = g.accessor(np.array([[0], [1], [42]], np.uint16))
-    _refused(g.write(tmp_path / "a.glb"), "index 42 is past its 9 vertices")
+    refused(g.write(tmp_path / "a.glb"), "index 42 is past its 9 vertices")
 
 
 def test_gltf_1_is_refused_by_version(tmp_path):
@@ -335,25 +327,25 @@ def test_gltf_1_is_refused_by_version(tmp_path):
     g.doc["asset"]["version"] = "1.0"
     path = tmp_path / "old.gltf"
     g.write(path, buffer="data")
-    _refused(path, "the file is glTF 1.0; dermis reads glTF 2.0")
+    refused(path, "the file is glTF 1.0; dermis reads glTF 2.0")
 
 
 def test_an_image_that_is_not_one(tmp_path):
     g = textured_grid()
     g.doc["images"] = [{"uri": "data:image/png;base64," + base64.b64encode(b"not a png").decode()}]
-    _refused(g.write(tmp_path / "a.glb"), "image 0", "cannot be decoded")
+    refused(g.write(tmp_path / "a.glb"), "image 0", "cannot be decoded")
 
 
 def test_a_normalized_float_in_the_indices(tmp_path):
     g = textured_grid()
     g.doc["meshes"][0]["primitives"][0]["indices"] = g.accessor(np.zeros((3, 1), np.float32))
-    _refused(g.write(tmp_path / "a.glb"), "indices", "must be SCALAR unsigned")
+    refused(g.write(tmp_path / "a.glb"), "indices", "must be SCALAR unsigned")
 
 
 def test_an_unquantized_file_with_integer_positions(tmp_path):
     g = textured_grid()
     g.doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = g.accessor(np.zeros((9, 3), np.uint8))
-    _refused(g.write(tmp_path / "a.glb"), "NORMAL", "UNSIGNED_BYTE")
+    refused(g.write(tmp_path / "a.glb"), "NORMAL", "UNSIGNED_BYTE")
 
 
 @pytest.mark.parametrize("seed", range(150))
@@ -363,7 +355,7 @@ def test_fuzzed_documents_end_in_one_line(tmp_path, seed):
     rng = np.random.default_rng(seed)
     g = textured_grid()
     g.doc["meshes"][0]["primitives"] = _strip_and_fan(g) + g.doc["meshes"][0]["primitives"]
-    places = [place for place in _leaves(g.doc) if place[0][0] != "buffers"]  # the writer fills the buffer in
+    places = [place for place in leaves(g.doc) if place[0][0] != "buffers"]  # the writer fills the buffer in
     path, _ = places[rng.integers(len(places))]
     target = g.doc
     for key in path[:-1]:
@@ -374,17 +366,6 @@ def test_fuzzed_documents_end_in_one_line(tmp_path, seed):
         load_mesh(file)
     except DermisError as exc:
         assert "\n" not in str(exc) and str(file) in str(exc)
-
-
-def _leaves(value, path=()):
-    if isinstance(value, dict):
-        for key, item in value.items():
-            yield from _leaves(item, path + (key,))
-    elif isinstance(value, list):
-        for k, item in enumerate(value):
-            yield from _leaves(item, path + (k,))
-    if path:
-        yield path, value
 
 
 # --- pictures --------------------------------------------------------------------------------------

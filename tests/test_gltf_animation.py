@@ -15,7 +15,7 @@ from dermis.animation.rig import Pose, deform
 from dermis.errors import DermisError
 from dermis.scene.loaders import load_mesh, load_rigged_mesh
 from gltf_corpus import (GRID_POSITIONS, STRIP_POSITIONS, STRIP_ROWS, STRIP_TRIANGLES, STRIP_UVS, Gltf, add_animation,
-                         add_skin, add_targets, textured_grid)
+                         add_skin, add_targets, leaves, refused, textured_grid)
 
 
 def _load(g: Gltf, tmp_path, name="rig.glb"):
@@ -25,14 +25,7 @@ def _load(g: Gltf, tmp_path, name="rig.glb"):
 
 
 def _refused(g: Gltf, tmp_path, *needles):
-    path = g.write(tmp_path / "bad.glb")
-    with pytest.raises(DermisError) as info:
-        load_mesh(path)
-    message = str(info.value)
-    assert "\n" not in message and str(path) in message, message
-    for needle in needles:
-        assert needle in message, message
-    return message
+    return refused(g.write(tmp_path / "bad.glb"), *needles)
 
 
 def _refused_request(call, *needles):
@@ -619,17 +612,6 @@ def test_a_node_with_two_parents(tmp_path):
 
 
 # --- fuzzed rigs -------------------------------------------------------------------------------------------
-def _leaves(value, path=()):
-    if isinstance(value, dict):
-        for key, item in value.items():
-            yield from _leaves(item, path + (key,))
-    elif isinstance(value, list):
-        for k, item in enumerate(value):
-            yield from _leaves(item, path + (k,))
-    if path:
-        yield path, value
-
-
 def _fuzz_base(tmp_path) -> Gltf:
     g = _everything(tmp_path)
     spline = [[[0, 0, 0, 0], [0, 0, 0, 1], [0.1, 0, 0, 0]], [[0, 0.1, 0, 0], [0.5, 0, 0, 0.8], [0, 0, 0, 0]]]
@@ -651,7 +633,7 @@ def test_fuzzed_rigs_end_in_one_line(tmp_path, seed):
     one line; never a Python error."""
     rng = np.random.default_rng(seed)
     g = _fuzz_base(tmp_path)
-    places = [p for p in _leaves(g.doc) if p[0][0] != "buffers" and p[0][0] in ("skins", "animations", "meshes",
+    places = [p for p in leaves(g.doc) if p[0][0] != "buffers" and p[0][0] in ("skins", "animations", "meshes",
                                                                                  "nodes", "accessors")]
     path, _ = places[rng.integers(len(places))]
     target = g.doc
