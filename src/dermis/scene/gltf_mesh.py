@@ -209,6 +209,11 @@ def apply_texture_transform(gltf: GltfFile, uv: np.ndarray, transform: dict | No
     return rotated + offset
 
 
+def node_name(index: int, node: dict) -> str:
+    """How an error names a node: its index, and its name where it has one."""
+    return f"node {index}" + (f" '{node['name']}'" if isinstance(node.get("name"), str) else "")
+
+
 def _primitive_name(gltf: GltfFile, mesh_index: int, p: int) -> str:
     mesh = gltf.item("meshes", mesh_index, "a node")
     label = f"mesh '{mesh['name']}'" if isinstance(mesh.get("name"), str) and mesh["name"] else f"mesh {mesh_index}"

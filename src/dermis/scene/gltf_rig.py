@@ -17,20 +17,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..animation.pose import INTERPOLATIONS, Animation, Channel, Node, Sampler, node_levels, rest_pose
+from ..animation.pose import Node, node_levels, rest_pose
 from ..animation.rig import Rig, blended_matrices, deform, normal_deltas
 from ..errors import DermisError
-from .gltf_data import COMPONENT_NAMES, GltfFile
-from .gltf_mesh import NORMAL_TYPES, POSITION_TYPES, GltfMesh, GltfPart, _node_matrix, _primitive_name
+from .gltf_animation import read_animations
+from .gltf_data import GltfFile
+from .gltf_mesh import NORMAL_TYPES, POSITION_TYPES, GltfMesh, GltfPart, _node_matrix, _primitive_name, node_name
+from .gltf_skin import read_skin, skin_binding
 
 # morph target deltas (KHR_mesh_quantization): positions may be signed integers, normals and tangents
 # normalized signed ones
 TARGET_TYPES = {"POSITION": {5120: True, 5122: True}, "NORMAL": NORMAL_TYPES, "TANGENT": NORMAL_TYPES}
-WEIGHT_TYPES = {5121: False, 5123: False}  # WEIGHTS_n: float, or normalized unsigned bytes and shorts
-OUTPUT_TYPES = {"translation": None, "scale": None,  # animation outputs, the spec's table
-                "rotation": {5120: False, 5121: False, 5122: False, 5123: False},
-                "weights": {5120: False, 5121: False, 5122: False, 5123: False}}
-WIDTHS = {"translation": 3, "rotation": 4, "scale": 3, "weights": 1}
 
 
 @dataclass
@@ -71,7 +68,7 @@ def read_gltf_rig(gltf: GltfFile, mesh: GltfMesh, notices: list[str], smooth, we
         return None
     nodes = read_nodes(gltf)
     names, defaults, node_morphs, part_targets = _morph_layout(gltf, parts, notices)
-    skins = {p.skin: _read_skin(gltf, p.skin) for p in parts if p.skin is not None}
+    skins = {p.skin: read_skin(gltf, p.skin) for p in parts if p.skin is not None}
     reachable = set(mesh.scene_nodes) | {j for joints, _ in skins.values() for j in joints}
     animations = read_animations(gltf, nodes, node_morphs, reachable, notices)
     moves = any(c.path != "weights" for a in animations for c in a.channels)
@@ -82,7 +79,7 @@ def read_gltf_rig(gltf: GltfFile, mesh: GltfMesh, notices: list[str], smooth, we
     positions = _bind_positions(gltf, mesh, parts, moving)
     deltas = _morph_deltas(gltf, parts, part_targets, len(names), len(positions), moving)
     normals, deltas = _bind_normals(gltf, mesh, parts, indices, positions, deltas, moving, (smooth, weld))
-    skin = _skin_binding(gltf, parts, skins, len(positions), notices) if moving else {}
+    skin = skin_binding(gltf, parts, skins, len(positions), notices) if moving else {}
     rig = Rig(positions.astype(np.float32), normals.astype(np.float32), np.zeros((len(positions), 4), np.float32),
               morph_names=tuple(names), morph_positions=deltas[0], morph_normals=deltas[1],
               morph_tangents=deltas[2], morph_defaults=np.asarray(defaults, np.float64), nodes=nodes,
@@ -113,10 +110,6 @@ def _unflip_skinned(mesh: GltfMesh, parts: list[_Part]) -> np.ndarray:
 
 
 # --- nodes ---------------------------------------------------------------------------------------------
-def _node_name(index: int, node: dict) -> str:
-    return f"node {index}" + (f" '{node['name']}'" if isinstance(node.get("name"), str) else "")
-
-
 def read_nodes(gltf: GltfFile) -> tuple[Node, ...]:
     """Every node of the file, with its parent (one at most, no cycles) and its rest transform."""
     count = len(gltf.items("nodes"))
@@ -124,7 +117,7 @@ def read_nodes(gltf: GltfFile) -> tuple[Node, ...]:
     found = []
     for index in range(count):
         node = gltf.item("nodes", index, "the file's nodes")
-        where = _node_name(index, node)
+        where = node_name(index, node)
         children = node.get("children", [])
         if not isinstance(children, list):
             raise gltf.fail(f"{where}: 'children' is not a list; the file is corrupt")
@@ -209,7 +202,7 @@ def _morph_layout(gltf: GltfFile, parts: list[_Part], notices: list[str]):
         mesh_names, weights = meshes[mesh_index]
         if node_index not in node_morphs and mesh_names:
             node = gltf.item("nodes", node_index, "the scene")
-            weights = gltf.numbers(node, "weights", len(mesh_names), _node_name(node_index, node), weights.tolist())
+            weights = gltf.numbers(node, "weights", len(mesh_names), node_name(node_index, node), weights.tolist())
             for name, weight in zip(mesh_names, weights):
                 if name not in names:
                     names.append(name)
@@ -354,127 +347,6 @@ def _file_normals(gltf, mesh: GltfMesh, group: list[_Part], rows: slice, moving:
     return np.concatenate([_attribute(gltf, p, "NORMAL", NORMAL_TYPES) for p in group])
 
 
-# --- skins ---------------------------------------------------------------------------------------------
-def _read_skin(gltf: GltfFile, index) -> tuple[tuple[int, ...], np.ndarray]:
-    """A skin's joints (node indices) and inverse bind matrices ((J, 4, 4), identities when absent)."""
-    skin = gltf.item("skins", index, "a node's 'skin'")
-    where = f"skin {index}" + (f" '{skin['name']}'" if isinstance(skin.get("name"), str) else "")
-    joints = skin.get("joints")
-    if not isinstance(joints, list) or not joints:
-        raise gltf.fail(f"{where} has no 'joints' list; the file is corrupt")
-    for joint in joints:
-        gltf.item("nodes", joint, f"{where}'s joints")
-    if "inverseBindMatrices" not in skin:
-        return tuple(joints), np.tile(np.identity(4), (len(joints), 1, 1))
-    accessor = skin["inverseBindMatrices"]
-    values, spec = gltf.accessor(accessor, f"{where} inverseBindMatrices")
-    if spec["type"] != "MAT4" or spec["componentType"] != 5126 or len(values) != len(joints):
-        raise gltf.fail(f"{where}: its inverseBindMatrices (accessor {accessor}) hold {len(values)} {spec['type']} of "
-                        f"{COMPONENT_NAMES[spec['componentType']]} where its {len(joints)} joints need as many FLOAT "
-                        "MAT4; the file is corrupt")
-    if not np.isfinite(values).all():
-        raise gltf.fail(f"{where}: its inverseBindMatrices (accessor {accessor}) hold NaN or infinite values; "
-                        "the file is corrupt")
-    return tuple(joints), values.astype(np.float64).reshape(-1, 4, 4).transpose(0, 2, 1)  # column-major
-
-
-def _influence_sets(gltf: GltfFile, part: _Part, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """JOINTS_n and WEIGHTS_n of a skinned part, side by side: (n, 4 x sets) each."""
-    attributes = part.primitive["attributes"]
-    joints, weights, k = [], [], 0
-    while f"JOINTS_{k}" in attributes or f"WEIGHTS_{k}" in attributes:
-        j_name, w_name = f"JOINTS_{k}", f"WEIGHTS_{k}"
-        if j_name not in attributes or w_name not in attributes:
-            have, lack = (w_name, j_name) if j_name not in attributes else (j_name, w_name)
-            raise gltf.fail(f"{part.where} has {have} without {lack}; skinning needs both (the file is corrupt)")
-        joints.append(_joint_indices(gltf, attributes[j_name], f"{part.where} {j_name}", count))
-        weights.append(_joint_weights(gltf, attributes[w_name], f"{part.where} {w_name}", count))
-        k += 1
-    if not joints:
-        raise gltf.fail(f"{part.where} is on a node with a skin but has no JOINTS_0 and WEIGHTS_0; "
-                        "the file is corrupt")
-    return np.concatenate(joints, axis=1), np.concatenate(weights, axis=1)
-
-
-def _joint_indices(gltf: GltfFile, index, where: str, count: int) -> np.ndarray:
-    values, spec = gltf.accessor(index, where)
-    if spec["type"] != "VEC4" or spec["componentType"] not in (5121, 5123) or spec.get("normalized"):
-        raise gltf.fail(f"{where}: accessor {index} is {spec['type']} of {COMPONENT_NAMES[spec['componentType']]}; "
-                        "joint indices are VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT")
-    if len(values) != count:
-        raise gltf.fail(f"{where}: its accessor has {len(values)} elements where POSITION has {count}; "
-                        "the file is corrupt")
-    return values.astype(np.int64)
-
-
-def _joint_weights(gltf: GltfFile, index, where: str, count: int) -> np.ndarray:
-    values = gltf.floats(index, where, (4,), WEIGHT_TYPES)
-    if len(values) != count:
-        raise gltf.fail(f"{where}: its accessor has {len(values)} elements where POSITION has {count}; "
-                        "the file is corrupt")
-    if not (np.isfinite(values) & (values >= 0)).all():
-        raise gltf.fail(f"{where}: accessor {index} holds a negative, NaN or infinite weight; the file is corrupt")
-    return values
-
-
-def _strongest_four(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-    """The four largest influences of each vertex (and how many vertices had more)."""
-    if weights.shape[1] <= 4:
-        return joints, weights, 0
-    order = np.argsort(-weights, axis=1, kind="stable")[:, :4]
-    more = int(((weights > 0).sum(axis=1) > 4).sum())
-    return np.take_along_axis(joints, order, 1), np.take_along_axis(weights, order, 1), more
-
-
-def _part_influences(gltf: GltfFile, part: _Part, joint_count: int, notices: list[str]):
-    """A skinned part's (n, 4) joint indices into its skin and weights summing to 1."""
-    count = part.origin.vertex_count
-    joints, weights = _influence_sets(gltf, part, count)
-    joints, weights, more = _strongest_four(joints, weights)
-    if more:
-        notices.append(f"{gltf.path}: {part.where}: {more} vertices have more than four joint influences; "
-                       "the four largest are kept")
-    bad = (joints >= joint_count) & (weights > 0)
-    if bad.any():
-        vertex = int(np.flatnonzero(bad.any(axis=1))[0])
-        raise gltf.fail(f"{part.where}: vertex {vertex}'s JOINTS_n refer to joint {int(joints[bad].max())}, past skin "
-                        f"{part.skin}'s {joint_count} joints; the file is corrupt")
-    joints = np.where(weights > 0, joints, 0)  # an unweighted entry's index is never used: any valid one
-    total = weights.sum(axis=1, keepdims=True)
-    unweighted = total[:, 0] <= 0
-    if unweighted.any():
-        notices.append(f"{gltf.path}: {part.where}: {int(unweighted.sum())} vertices have no joint weight; "
-                       "they follow the skin's first joint")
-        weights[unweighted] = (1.0, 0.0, 0.0, 0.0)
-        total[unweighted] = 1.0
-    return joints, weights / total
-
-
-def _skin_binding(gltf: GltfFile, parts: list[_Part], skins: dict, n: int, notices: list[str]) -> dict:
-    """The Rig's skin fields: every (skin, joint) a slot, then a slot of one node per rigid part's node."""
-    offsets, slot_nodes, binds = {}, [], []
-    for skin, (joints, inverse) in skins.items():
-        offsets[skin] = len(slot_nodes)
-        slot_nodes.extend(joints)
-        binds.append(inverse)
-    joints = np.zeros((n, 4), np.uint32)
-    weights = np.zeros((n, 4), np.float32)
-    rigid: dict[int, int] = {}
-    for part in parts:
-        rows = slice(part.start, part.start + part.origin.vertex_count)
-        if part.skin is not None:
-            j, w = _part_influences(gltf, part, len(skins[part.skin][0]), notices)
-            joints[rows], weights[rows] = j + offsets[part.skin], w
-            continue
-        if part.origin.node not in rigid:
-            rigid[part.origin.node] = len(slot_nodes)
-            slot_nodes.append(part.origin.node)
-            binds.append(np.identity(4)[None])
-        joints[rows], weights[rows] = rigid[part.origin.node], (1.0, 0.0, 0.0, 0.0)
-    return {"joints": joints, "joint_weights": weights, "slot_nodes": tuple(slot_nodes),
-            "inverse_binds": np.concatenate(binds).astype(np.float64)}
-
-
 def _rest_geometry(gltf: GltfFile, rig: Rig, indices: np.ndarray, has_normals: bool) -> RiggedGeometry:
     """The rig deformed at its rest pose: the shape every still image, bake and landmark uses."""
     pose = rest_pose(rig)
@@ -488,107 +360,3 @@ def _rest_geometry(gltf: GltfFile, rig: Rig, indices: np.ndarray, has_normals: b
     with np.errstate(all="ignore"):
         positions, normals, _ = deform(rig, pose)
     return RiggedGeometry(positions.astype(np.float64), normals if has_normals else None, indices, rig)
-
-
-# --- animations ----------------------------------------------------------------------------------------
-def read_animations(gltf: GltfFile, nodes, node_morphs: dict, reachable: set, notices: list[str]):
-    """Every animation of the file, its channels on nodes of the scene (others left out, said once)."""
-    left_out: dict[str, list[str]] = {}
-    found = []
-    for i in range(len(gltf.items("animations"))):
-        animation = gltf.item("animations", i, "the file's animations")
-        name = animation["name"] if isinstance(animation.get("name"), str) and animation["name"] else f"animation{i}"
-        channels = _read_channels(gltf, animation, f"animation '{name}'", nodes, node_morphs, reachable, left_out)
-        found.append(Animation(name, tuple(channels)))
-    for reason, where in left_out.items():
-        notices.append(f"{gltf.path}: {len(where)} animation channel(s) left out ({where[0]}"
-                       f"{', ...' if len(where) > 1 else ''}): {reason}")
-    return tuple(found)
-
-
-def _listed(gltf: GltfFile, obj: dict, key: str, where: str) -> list:
-    value = obj.get(key, [])
-    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-        raise gltf.fail(f"{where}: '{key}' is not a list of objects; the file is corrupt")
-    return value
-
-
-def _read_channels(gltf, animation: dict, where: str, nodes, node_morphs, reachable, left_out) -> list[Channel]:
-    samplers = _listed(gltf, animation, "samplers", where)
-    kept = []
-    for c, channel in enumerate(_listed(gltf, animation, "channels", where)):
-        name = f"{where}, channel {c}"
-        target = channel.get("target")
-        if not isinstance(target, dict):
-            raise gltf.fail(f"{name} has no target; the file is corrupt")
-        path, node = target.get("path"), target.get("node")
-        reason = _left_out_reason(gltf, name, target, path, node, nodes, node_morphs, reachable)
-        if reason:
-            left_out.setdefault(reason, []).append(name)
-            continue
-        sampler_index = channel.get("sampler")
-        if isinstance(sampler_index, bool) or not isinstance(sampler_index, int) \
-                or not 0 <= sampler_index < len(samplers):
-            raise gltf.fail(f"{name} refers to sampler {sampler_index!r:.20}, which does not exist ({where} has "
-                            f"{len(samplers)}); the file is corrupt")
-        width = len(node_morphs[node]) if path == "weights" else WIDTHS[path]
-        sampler = read_sampler(gltf, samplers[sampler_index], f"{where}, sampler {sampler_index}", path, width)
-        kept.append(Channel(node, path, sampler))
-    return kept
-
-
-def _left_out_reason(gltf, name, target, path, node, nodes, node_morphs, reachable) -> str | None:
-    """Why a channel is left out (None: it is read); refused when it is wrong."""
-    extensions = target.get("extensions")
-    if path == "pointer" or (isinstance(extensions, dict) and "KHR_animation_pointer" in extensions):
-        return "KHR_animation_pointer is not read (dermis animates nodes and morph weights)"
-    if not isinstance(path, str) or path not in WIDTHS:
-        raise gltf.fail(f"{name}: target.path {path!r:.30} is not translation, rotation, scale or weights; "
-                        "the file is corrupt")
-    if node is None:
-        return "no target.node"
-    gltf.item("nodes", node, name)
-    if node not in reachable:
-        return "their node is not in the scene drawn"
-    if path != "weights" and nodes[node].matrix is not None:
-        raise gltf.fail(f"{name} animates {_node_name(node, gltf.item('nodes', node, name))}'s {path}, but that node "
-                        "has a matrix; glTF animates only nodes given by translation, rotation and scale")
-    if path == "weights" and node not in node_morphs:
-        return "their node draws no morph targets"
-    return None
-
-
-def read_sampler(gltf: GltfFile, spec: dict, where: str, path: str, width: int) -> Sampler:
-    """A sampler's keys: strictly increasing times, and ``width`` values a key (three sets for CUBICSPLINE)."""
-    interpolation = spec.get("interpolation", "LINEAR")
-    if interpolation not in INTERPOLATIONS:
-        raise gltf.fail(f"{where}: interpolation {interpolation!r:.30} is not one of {', '.join(INTERPOLATIONS)}; "
-                        "the file is corrupt")
-    for key in ("input", "output"):
-        if key not in spec:
-            raise gltf.fail(f"{where} has no '{key}'; the file is corrupt")
-    times = gltf.floats(spec["input"], f"{where} input", (1,))[:, 0]
-    if not np.isfinite(times).all():
-        raise gltf.fail(f"{where}: its input (accessor {spec['input']}) holds NaN or infinite times; "
-                        "the file is corrupt")
-    if len(times) > 1 and not (np.diff(times) > 0).all():
-        k = int(np.flatnonzero(np.diff(times) <= 0)[0]) + 1
-        raise gltf.fail(f"{where}: its input's key times do not increase (key {k} at {times[k]:g} s after "
-                        f"{times[k - 1]:g} s); the file is corrupt")
-    values = gltf.floats(spec["output"], f"{where} output", (WIDTHS[path],), OUTPUT_TYPES[path]).reshape(-1)
-    sets = 3 if interpolation == "CUBICSPLINE" else 1
-    needed = len(times) * sets * width  # numbers: width is 3 or 4, or a weights channel's K
-    if len(values) != needed:
-        raise gltf.fail(f"{where}: its output (accessor {spec['output']}) has {len(values) // WIDTHS[path]} elements "
-                        f"where {len(times)} keys of {interpolation} need {needed // WIDTHS[path]}; "
-                        "the file is corrupt")
-    if not np.isfinite(values).all():
-        raise gltf.fail(f"{where}: its output (accessor {spec['output']}) holds NaN or infinite values; "
-                        "the file is corrupt")
-    values = values.reshape(len(times), sets, width) if sets == 3 else values.reshape(len(times), width)
-    if path == "rotation" and sets == 1:
-        length = np.linalg.norm(values, axis=1, keepdims=True)
-        if not (length > 0).all():
-            raise gltf.fail(f"{where}: its output holds a zero rotation quaternion; the file is corrupt")
-        values = values / length
-    return Sampler(times, values, interpolation, rotation=path == "rotation")
