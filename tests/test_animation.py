@@ -211,6 +211,9 @@ def test_the_viewer_plays_the_animation_and_its_sliders_pose_the_face():
         assert viewer.pose.weights[viewer.renderer.scene.rig.morph_index("jaw_open")] == 1.0
         viewer.frame()  # at rest again after the reduced frames of playing
         assert differs(still, viewer.image) > 100
+        viewer.release_morph("jaw_open")  # the slider's right-click: the animation's weight again
+        viewer.frame()
+        assert viewer.pose.weights[viewer.renderer.scene.rig.morph_index("jaw_open")] == 0.0
         viewer.set_morph("grin", 1.0)
         assert "grin" in viewer.status
     finally:

@@ -377,6 +377,11 @@ class Viewer:
         self.timeline.set_morph(name, weight)
         self.changed()
 
+    def release_morph(self, name: str) -> None:
+        """A slider let go of: the animation (or the scene) weights that target again."""
+        self.timeline.morphs.pop(name, None)
+        self.changed()
+
     def set_target_fps(self, fps: float) -> None:
         """The frame rate held while dragging by rendering smaller (0: always full resolution)."""
         from .adaptive import MAX_TARGET_FPS

@@ -282,10 +282,13 @@ class Panel:
         for name in t.morph_names:
             changed, weight = imgui.slider_float(name, t.weight(name, v.pose), 0.0, 1.0, "%.2f")
             self._record("morph", name, frame_width)
-            if imgui.is_item_hovered() and name in expressions:
-                imgui.set_tooltip(expressions[name])
+            if imgui.is_item_hovered():
+                imgui.set_tooltip(expressions.get(name, "a morph target of the mesh")
+                                  + "\nright-click: back to the animation's (or the scene's) weight")
             if changed:
                 v.set_morph(name, weight)
+            if imgui.is_item_clicked(imgui.MouseButton_.right):
+                v.release_morph(name)
 
     def _compare(self) -> None:
         """Compare mode: what the other side shows, the layout, and against the reference its FLIP."""
