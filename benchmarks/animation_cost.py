@@ -99,6 +99,40 @@ def measure(size, frames: int) -> dict:
             "ratio_to_still": round(ms["moving"] / ms["still"], 3), "deform_ms": round(deform_ms, 2)}
 
 
+def scan_deformation(scene_file: Path, size, targets: int = 52) -> dict | None:
+    """The GPU deformation alone on the Lee Perry-Smith scan (when it is there) with ``targets`` smooth
+    synthetic morph targets (ARKit's face has 52), 4 of them weighted and then all: its time a pose."""
+    if not scene_file.exists():
+        return None
+    from dermis.animation.rig import Rig
+
+    scene = load_scene(scene_file)
+    m = scene.mesh
+    rng = np.random.default_rng(1)
+    centres = rng.uniform(m.positions.min(0), m.positions.max(0), (targets, 1, 3))
+    reach = np.linalg.norm(m.positions.max(0) - m.positions.min(0)) / 8
+    falloff = np.exp(-np.sum((m.positions[None] - centres) ** 2, axis=2, keepdims=True) / reach ** 2)
+    deltas = (rng.normal(0, reach / 20, (targets, 1, 3)) * falloff).astype(np.float32)
+    rig = Rig(m.positions, m.normals, m.tangents, tuple(f"t{k}" for k in range(targets)), deltas,
+              np.zeros_like(deltas), None, np.zeros(targets))
+    out = {"vertices": int(m.vertex_count), "targets": targets}
+    with Renderer(replace(scene, rig=rig), size=size) as r:
+        r.render()
+        for active in (4, targets):
+            times = []
+            for _ in range(7):
+                weights = np.zeros(targets)
+                weights[:active] = rng.uniform(0.1, 1.0, active)
+                r.ctx.finish()
+                start = time.perf_counter()
+                r.set_pose(Pose(weights, np.zeros((0, 4, 4))))
+                r.ctx.finish()
+                times.append((time.perf_counter() - start) * 1000.0)
+            out[f"deform_ms_{active}_weighted"] = round(statistics.median(times), 2)
+        out["frame_ms"] = round(statistics.median(frame_ms(r, None) for _ in range(5)), 1)
+    return out
+
+
 def viewer_playing(size, frames: int) -> dict:
     """The viewer playing the default head's animation headless, as `dermis view` runs its frame loop."""
     from dermis.viewer.app import Viewer, open_window
@@ -120,11 +154,12 @@ def viewer_playing(size, frames: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--size", default="1280x720")
-    parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--frames", type=int, default=40)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
     size = parse_size(args.size)
-    result = {"frame": measure(size, args.frames), "viewer": viewer_playing(size, 60)}
+    result = {"frame": measure(size, args.frames), "viewer": viewer_playing(size, 60),
+              "scan": scan_deformation(ROOT / "examples" / "lee-perry-smith.toml", size)}
     print(json.dumps(result, indent=1))
     if args.json:
         stored = json.loads(args.json.read_text()) if args.json.exists() else {}

@@ -96,6 +96,11 @@ class Rig:
         return np.linalg.norm(self.morph_positions, axis=2).max(axis=1).astype(np.float64)
 
     @cached_property
+    def bind_box(self) -> np.ndarray:
+        """(2, 3) the bind positions' box."""
+        return np.stack([self.bind_positions.min(axis=0), self.bind_positions.max(axis=0)]).astype(np.float64)
+
+    @cached_property
     def slot_boxes(self) -> np.ndarray:
         """(S, 2, 3) the bind-space box of the vertices each skin slot moves (empty slots: a point at 0)."""
         boxes = np.zeros((self.slot_count, 2, 3))
@@ -112,7 +117,7 @@ def posed_bounds(rig: Rig, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
     a blend of its slots' images, so it lies inside the union of their boxes."""
     grow = float(np.abs(np.asarray(pose.weights, np.float64)) @ rig.morph_reach) if rig.morph_count else 0.0
     if not rig.skinned:
-        return rig.bind_positions.min(axis=0) - grow, rig.bind_positions.max(axis=0) + grow
+        return rig.bind_box[0] - grow, rig.bind_box[1] + grow
     corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     for box, matrix in zip(rig.slot_boxes, np.asarray(pose.slot_matrices, np.float64)):
