@@ -17,13 +17,13 @@ headless OpenGL renderer.
 from .errors import DermisError
 from .version import __version__  # noqa: F401
 
-__all__ = ["DermisError", "MapRequest", "Params", "Renderer", "Scene", "load_scene", "write_image"]
+__all__ = ["DermisError", "MapRequest", "Params", "Renderer", "Scene", "load_scene", "scene_pose", "write_image"]
 
 # Loaded when first asked for: `import dermis` (and `dermis --help`) stays light; the scene pulls in
 # numpy and the skin's optics, the renderer moderngl.
 _LAZY = {"Params": ("params", "Params"), "MapRequest": ("scene.scene", "MapRequest"), "Scene": ("scene.scene", "Scene"),
          "load_scene": ("scene.scene", "load_scene"), "Renderer": ("render.renderer", "Renderer"),
-         "write_image": ("output", "write_image")}
+         "write_image": ("output", "write_image"), "scene_pose": ("settings", "scene_pose")}
 
 
 def __getattr__(name):
