@@ -45,6 +45,7 @@ def test_sweeps_expand_deterministically(tmp_path):
     jobs = {p.name: read_job(p) for p in (ROOT / "examples").glob("*.toml") if not p.name.startswith("lee-perry-smith")}
     assert len(jobs["relighting.toml"].items()) == 144 and len(jobs["parameter-study.toml"].items()) == 16
     assert len(jobs["face-dataset.toml"].items()) == 1000
+    assert len(jobs["expression-dataset.toml"].items()) == 400
 
 
 @pytest.mark.parametrize("data, message", [
