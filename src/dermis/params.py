@@ -49,6 +49,7 @@ class Technique:
     derived: bool = False  # True: a lacking map is derived in the shader instead (still works)
     section: str = ""  # a SECTIONS name (set by _in below)
     through: str = ""  # a technique whose input this one changes: it shows only with that one on
+    moving: bool = False  # acts on a posed face only (the expressions' terms): a still scene needs none of its maps
 
     @property
     def define(self) -> str:
@@ -265,10 +266,10 @@ TECHNIQUES: tuple[Technique, ...] = (
     *_in("expression",
         Technique("wrinkles", True, "expression wrinkles: a wrinkle normal map blended over the detail normals by "
                   "region masks times the weights of the expressions that fold them, along Langer's lines, §2 "
-                  "[Jimenez et al. 2011]", ("wrinkles", "wrinkle-mask")),
+                  "[Jimenez et al. 2011]", ("wrinkles", "wrinkle-mask"), moving=True),
         Technique("blood-flow", True, "the haemoglobin an expression moves: the colour map (the physical look's "
                   "albedo) flushes or blanches by region masks times the expression weights [Jimenez et al. 2010]",
-                  ("blood-mask",)),
+                  ("blood-mask",), moving=True),
     ),
 )
 

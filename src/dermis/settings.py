@@ -87,8 +87,6 @@ def scene_pose(scene, animation=None, time=None, morphs=None):
     None when nothing poses the mesh: a still render draws the rest mesh exactly as loaded. Every entry point
     (dermis render, view, batch, bench) goes through here.
     """
-    from dataclasses import replace
-
     from .errors import DermisError
 
     if animation is None and time is None and not morphs and not scene.morphs:
@@ -99,6 +97,4 @@ def scene_pose(scene, animation=None, time=None, morphs=None):
                           "leave out --morph, --animation and --time")
     from .animation.pose import evaluate_pose
 
-    if scene.morphs:
-        rig = replace(rig, morph_defaults=evaluate_pose(rig, morphs=scene.morphs).weights)
-    return evaluate_pose(rig, animation, time, morphs)
+    return evaluate_pose(rig, animation, time, morphs, rest_morphs=scene.morphs)

@@ -260,10 +260,13 @@ def rest_pose(rig: Rig) -> Pose:
 
 
 def evaluate_pose(rig: Rig, animation: str | int | None = None, time: float | None = None,
-                  morphs: dict | None = None) -> Pose:
-    """The rest pose, ``animation`` (a name or index; the first when only a time is given) sampled at
-    ``time`` seconds, then ``morphs`` {name: weight} set over the weights."""
+                  morphs: dict | None = None, rest_morphs: dict | None = None) -> Pose:
+    """The rest pose (its weights with ``rest_morphs`` {name: weight} set over them: a scene's own
+    expression), ``animation`` (a name or index; the first when only a time is given) sampled at ``time``
+    seconds, then ``morphs`` {name: weight} set over the weights."""
     weights = rig.rest_weights().copy()
+    if rest_morphs:
+        _set_morphs(rig, rest_morphs, weights)
     overrides: dict = {}
     if animation is not None or time is not None:
         chosen = find_animation(rig, animation)

@@ -99,14 +99,15 @@ class Scene:
         return self.__dict__["_annotation_values"]
 
 
-def missing_map_notices(maps: dict, params: Params) -> list[str]:
-    """One line per switched-on technique whose maps the scene lacks."""
+def missing_map_notices(maps: dict, params: Params, expressions: tuple = ()) -> list[str]:
+    """One line per switched-on technique whose maps the scene lacks (the expressions' terms only where the
+    scene has expressions for them to act on)."""
     from ..params import TECHNIQUES
 
     notices = []
     for t in TECHNIQUES:
         missing = [kind for kind in t.maps if kind not in maps]
-        if not params.enabled(t.name) or not missing:
+        if not params.enabled(t.name) or not missing or (t.moving and not expressions):
             continue
         if t.derived:
             notices.append(f"{t.name}: the scene has no {' or '.join(missing)} map; dermis derives one")
@@ -277,7 +278,7 @@ def load_scene(
         params = layered_params(own, render)
     except ParamError as exc:
         raise DermisError(f"{source or 'scene'}: {exc}") from None
-    notices += missing_map_notices(loaded, params)
+    notices += missing_map_notices(loaded, params, expressions)
     camera = settings.get("camera", CameraSpec())
     if view is not None:
         camera = replace(camera, view=check_view(view))
