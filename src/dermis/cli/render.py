@@ -18,7 +18,7 @@ from .common import (AnimationOpt, ConfineOpt, DisableOpt, EnableOpt, Environmen
 @guarded
 def render(
     source: SceneArg = None,
-    out_path: Annotated[Path, typer.Option("--out", "-o", help="output image: .png (sRGB 8-bit) or .exr (linear half)")] = Path("head.png"),
+    out_path: Annotated[Path, typer.Option("--out", "-o", help="output image: .png (sRGB 8-bit) or .exr (linear half); with --time A:B, OUT_0000.png ... or one .mp4")] = Path("head.png"),
     size: Annotated[str, typer.Option("--size", help="WIDTHxHEIGHT")] = "1280x720",
     maps: MapOpt = None,
     uv_origin: UvOpt = None,
@@ -49,16 +49,12 @@ def render(
     from ..render.renderer import check_pipeline, check_ts_size
 
     start, end = parse_time(at_time) if at_time is not None else (None, None)
-    video = is_video(out_path)
-    if video and end is None:
-        raise DermisError(f"{out_path}: a video needs frames; give --time A:B (for example --time 0:4)")
-    if not video:
-        check_output_path(out_path)
     dims = parse_size(size)
+    video = is_video(out_path)
     if video:
-        from ..video import check_video_size
-
-        check_video_size(dims)
+        _check_video(out_path, end, dims)
+    else:
+        check_output_path(out_path)
     check_layer(layer)
     check_samples(samples)
     check_pipeline(pipeline)
@@ -74,6 +70,16 @@ def render(
                             dict(layer=layer, encoding=encoding, pipeline=pipeline, ts_size=ts_size))
     what = _write_frames(frames, out_path, len(times), video, dims, fps)
     err.print(f"wrote {what} ({dims[0]}x{dims[1]}, {scene.source}, {time.perf_counter() - began:.2f} s)", soft_wrap=True)
+
+
+def _check_video(out_path: Path, end, dims) -> None:
+    from ..user_paths import output_file
+    from ..video import check_video_size
+
+    if end is None:
+        raise DermisError(f"{out_path}: a video needs frames; give --time A:B (for example --time 0:4)")
+    check_video_size(dims)
+    output_file(out_path, "output video")
 
 
 def _render_frames(scene, dims, samples, times, animation, morphs, options):
