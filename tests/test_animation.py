@@ -239,3 +239,27 @@ def test_the_texture_space_pipeline_and_transmittance_light_the_posed_face(head,
     assert np.isfinite(posed).all()
     assert (np.abs(posed - still)[..., :3].max(axis=-1) > 1e-2).mean() > 0.01
     assert (np.abs(irradiance - rest)[..., :3].max(axis=-1) > 1e-2).mean() > 0.005  # the light in UV space moved
+
+
+def test_the_shadow_maps_hold_still_while_the_face_moves_and_refit_when_it_leaves_them(head, ctx):
+    """A projection that followed every pose would crawl the shadow edges over a face changing expression."""
+    from dermis.animation.pose import evaluate_pose
+    from dermis.animation.rig import Pose, posed_bounds
+    from dermis.render.renderer import Renderer
+
+    with Renderer(head, size=SIZE, ctx=ctx) as r:
+        r.set_pose(evaluate_pose(head.rig, "expressions", 1.0))
+        fit = r._shadow_center.copy(), r._shadow_radius
+        for t in (1.5, 3.0, 4.5, 6.0):
+            r.set_pose(evaluate_pose(head.rig, "expressions", t))
+            np.testing.assert_array_equal(r._shadow_center, fit[0])
+            assert r._shadow_radius == fit[1]
+        r.render()  # the same projection the frames draw with
+        far = Pose(np.full(head.rig.morph_count, 30.0), np.zeros((0, 4, 4)))  # past any margin
+        r.set_pose(far)
+        lo, hi = posed_bounds(head.rig, far)
+        assert r._shadow_radius > fit[1]
+        assert np.linalg.norm(hi - lo) / 2 <= r._shadow_radius
+        r.set_pose(None)
+        rest_lo, rest_hi = head.mesh.bounds()
+        assert r._shadow_radius == pytest.approx(float(np.linalg.norm(rest_hi - rest_lo)) / 2, rel=1e-6)  # the rest fit

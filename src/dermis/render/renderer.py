@@ -41,6 +41,7 @@ MAX_SIZE = 8192
 _ENCODE_MODE = {"linear": 0, "srgb": 1, "data": 2}
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 
+SHADOW_FIT_MARGIN = 0.1  # of the box's diagonal, on each side, when the shadow maps refit to a posed mesh
 TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
@@ -297,11 +298,23 @@ class Renderer:
         self._fit_shadows(self._bounds)
 
     def _fit_shadows(self, bounds) -> None:
-        """The sphere the shadow maps cover: the mesh's box (posed: it may move past the rest's) and the occluders."""
+        """The sphere the shadow maps cover: the mesh's box and the occluders."""
         lo, hi = (np.asarray(b, np.float64) for b in bounds)
+        self._shadow_box = lo, hi
         for positions, _ in getattr(self.scene, "occluders", ()):
             lo, hi = np.minimum(lo, np.min(positions, axis=0)), np.maximum(hi, np.max(positions, axis=0))
         self._shadow_center, self._shadow_radius = (lo + hi) / 2.0, float(np.linalg.norm(hi - lo)) / 2.0
+
+    def _follow_pose(self, box) -> None:
+        """Fit the shadow maps to a posed box only when it leaves the box they cover, then with room to spare:
+        a projection that followed every pose would move the maps' texels under the skin each frame, and
+        the shadow edges would crawl over a face that only changes its expression."""
+        lo, hi = self._shadow_box
+        if (box[0] >= lo).all() and (box[1] <= hi).all():
+            return
+        lo, hi = np.minimum(self._bounds[0], box[0]), np.maximum(self._bounds[1], box[1])
+        margin = SHADOW_FIT_MARGIN * float(np.linalg.norm(hi - lo))
+        self._fit_shadows((lo - margin, hi + margin))
 
     def set_shadow_size(self, size: int) -> None:
         """The shadow maps' resolution from the next frame on (the viewer lowers it while the image is reduced)."""
@@ -375,9 +388,12 @@ class Renderer:
                 self._deformer = Deformer(self.ctx, rig, self._vbo, self._vertex_table)
             self._deformer.apply(pose)
             self._expression = expression_weights(self.scene, pose)
-        from ..animation.rig import posed_bounds
+        if pose is None:
+            self._fit_shadows(self._bounds)
+        else:
+            from ..animation.rig import posed_bounds
 
-        self._fit_shadows(self._bounds if pose is None else posed_bounds(rig, pose))
+            self._follow_pose(posed_bounds(rig, pose))
         self._pose_key, self._pose, self._posed_mesh = key, pose, None
         self._shadows_key = None  # the shadow maps see the new shape
         self._frame_key = None
