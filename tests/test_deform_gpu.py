@@ -54,7 +54,7 @@ def test_the_gpu_deforms_as_numpy_does(ctx, skinned):
     pose = Pose(np.array([0.7, 0.0, -0.4]), _slot_matrices(rng, 3) if skinned else np.zeros((0, 4, 4)))
     _, _, _, uvs = _strip()
     vbo = ctx.buffer(vertex_layout.interleave(rig.bind_positions, rig.bind_normals, rig.bind_tangents, uvs).tobytes())
-    deformer = Deformer(ctx, rig, vbo, None)
+    deformer = Deformer(ctx, rig, uvs, vbo, None)
     deformer.apply(pose)
     got = np.frombuffer(vbo.read(), np.float32).reshape(-1, vertex_layout.FLOATS)
     deformer.release()

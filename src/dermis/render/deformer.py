@@ -15,31 +15,10 @@ from ..animation.rig import Pose, Rig
 from ..errors import DermisError
 from . import shader_source, vertex_layout
 from .prelude import prelude
+from .item_tables import table_bytes, table_texture
 from .samplers import UNITS
 
 MAX_ACTIVE_MORPHS = 128  # targets with a weight in one frame (ARKit's face has 52)
-TABLE_ROW = 1024  # items a row of the morph and slot tables
-
-
-def _table_layout(count: int) -> tuple[int, int]:
-    """(items a row, rows) of a table of ``count`` items, TABLE_ROW at most a row."""
-    per_row = min(max(count, 1), TABLE_ROW)
-    return per_row, -(-max(count, 1) // per_row)
-
-
-def _table_bytes(items: np.ndarray) -> bytes:
-    per_row, rows = _table_layout(len(items))
-    padded = np.zeros((rows * per_row, 3, 4), np.float32)
-    padded[: len(items)] = items
-    return padded.tobytes()
-
-
-def _table(ctx, items: np.ndarray):
-    """(n, 3, 4) float32 items as an RGBA32F texture, TABLE_ROW items (3 texels each) a row."""
-    per_row, rows = _table_layout(len(items))
-    texture = ctx.texture((per_row * 3, rows), 4, _table_bytes(items), dtype="f4")
-    texture.filter = (ctx.NEAREST, ctx.NEAREST)
-    return texture
 
 
 def morph_items(rig: Rig) -> np.ndarray:
@@ -67,12 +46,10 @@ def active_morphs(weights) -> tuple[np.ndarray, np.ndarray]:
 class Deformer:
     """Deforms one renderer's mesh by its scene's rig; ``apply(pose)`` writes the posed vertices."""
 
-    def __init__(self, ctx, rig: Rig, vbo, vertex_table):
+    def __init__(self, ctx, rig: Rig, uvs, vbo, vertex_table):
+        """``uvs``: the mesh's, which pass through; ``vbo``: the renderer's vertex buffer, written each pose."""
         self.ctx, self.rig, self.vbo, self.vertex_table = ctx, rig, vbo, vertex_table
-        bind = vertex_layout.interleave(rig.bind_positions, rig.bind_normals, rig.bind_tangents,
-                                        np.zeros((rig.vertex_count, 2), np.float32))
-        uvs = np.frombuffer(vbo.read(), np.float32).reshape(-1, vertex_layout.FLOATS)[: rig.vertex_count, -2:]
-        bind[:, -2:] = uvs  # the uploaded mesh's own UVs pass through
+        bind = vertex_layout.interleave(rig.bind_positions, rig.bind_normals, rig.bind_tangents, uvs)
         self._bind = ctx.buffer(bind.tobytes())
         defines = {"MAX_ACTIVE_MORPHS": MAX_ACTIVE_MORPHS, **({"SKINNED": True} if rig.skinned else {})}
         source = shader_source.build("deform.vert", defines, prelude())
@@ -85,8 +62,8 @@ class Deformer:
             self._skin = ctx.buffer(skin.tobytes())
             content.append((self._skin, "4u 4f", "in_joints", "in_weights"))
         self.vao = ctx.vertex_array(self.program, content, skip_errors=True)
-        self._morphs = _table(ctx, morph_items(rig))
-        self._slots = _table(ctx, np.zeros((rig.slot_count, 3, 4), np.float32)) if rig.skinned else None
+        self._morphs = table_texture(ctx, morph_items(rig))
+        self._slots = table_texture(ctx, np.zeros((rig.slot_count, 3, 4), np.float32)) if rig.skinned else None
         # transform feedback draws (with rasterising off): a headless context has no default framebuffer
         # to be complete, so the pass binds one of its own
         self._target = ctx.framebuffer(color_attachments=[ctx.renderbuffer((1, 1))])
@@ -107,7 +84,7 @@ class Deformer:
             self.program["u_morph_target"].write(padded_targets.tobytes())
             self.program["u_morph_weight"].write(padded_weights.tobytes())
         if self.rig.skinned:
-            self._slots.write(_table_bytes(np.asarray(pose.slot_matrices, np.float32)[:, :3, :]))  # affine rows
+            self._slots.write(table_bytes(np.asarray(pose.slot_matrices, np.float32)[:, :3, :]))  # affine rows
 
     def apply(self, pose: Pose) -> None:
         """Write ``pose``'s vertices into the vertex buffer (and the vertex table, when there is one)."""

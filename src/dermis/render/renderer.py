@@ -31,6 +31,7 @@ from .context import draw_into, renderer_name, shared_context
 from .frame_block import FRAME, MAX_SHADOW_MAPS, pack_frame
 from .lighting import frame_lights
 from .cells import CoverageCells
+from .item_tables import TABLE_ROW, table_texture
 from .map_packs import MapPacks
 from .ramps import upload_ramps
 from .texture_space import MAX_TS_SIZE, MIN_TS_SIZE, TextureSpace, auto_ts_size
@@ -42,7 +43,6 @@ _ENCODE_MODE = {"linear": 0, "srgb": 1, "data": 2}
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 
 SHADOW_FIT_MARGIN = 0.1  # of the box's diagonal, on each side, when the shadow maps refit to a posed mesh
-TABLE_ROW = 1024  # vertices or triangles per row of the visibility buffer's lookup tables
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
 # later frames reuse (map packs, the dilation map), which the floor must not spoil.
@@ -364,8 +364,8 @@ class Renderer:
             return
         triangles = np.zeros((m.triangle_count, 1, 4), np.float32)
         triangles[:, 0, :3] = m.indices  # exact as floats below 2^24
-        self._vertex_table = self._table_texture(interleaved.reshape(-1, vertex_layout.TEXELS, 4))
-        self._triangle_table = self._table_texture(triangles)
+        self._vertex_table = table_texture(self.ctx, interleaved.reshape(-1, vertex_layout.TEXELS, 4))
+        self._triangle_table = table_texture(self.ctx, triangles)
 
     def set_pose(self, pose=None) -> None:
         """Draw the scene's mesh in ``pose`` (a dermis.animation.rig.Pose of the scene's rig) from the next frame
@@ -385,7 +385,7 @@ class Renderer:
             if self._deformer is None:
                 from .deformer import Deformer
 
-                self._deformer = Deformer(self.ctx, rig, self._vbo, self._vertex_table)
+                self._deformer = Deformer(self.ctx, rig, self.scene.mesh.uvs, self._vbo, self._vertex_table)
             self._deformer.apply(pose)
             self._expression = expression_weights(self.scene, pose)
         if pose is None:
@@ -425,16 +425,6 @@ class Renderer:
         m = self.scene.mesh
         rows = -(-max(m.vertex_count, m.triangle_count) // TABLE_ROW)
         return m.triangle_count < 2 ** 24 and rows <= self.ctx.info["GL_MAX_TEXTURE_SIZE"]
-
-    def _table_texture(self, items: np.ndarray):
-        """(N, k, 4) float32 items as an RGBA32F texture, TABLE_ROW items (k texels each) a row."""
-        n, k, _ = items.shape
-        rows = -(-n // TABLE_ROW)
-        padded = np.zeros((rows * TABLE_ROW, k, 4), np.float32)
-        padded[:n] = items
-        texture = self.ctx.texture((TABLE_ROW * k, rows), 4, padded.tobytes(), dtype="f4")
-        texture.filter = (self.ctx.NEAREST, self.ctx.NEAREST)
-        return texture
 
     def _program(self, vertex: str, fragment: str, defines: frozenset = frozenset(), geometry: str | None = None):
         if self.floor and fragment in FLOOR_REPLACES:

@@ -1,14 +1,11 @@
 // The rig's deformation, glTF 2.0's: morph targets in bind space, then the skin (animation/rig.py, whose
 // NumPy `deform` is the reference these functions are tested against).
+#include "item_tables.glsl"
 uniform int u_vertex_count;                            // N: the morph table holds target k's vertex v at k * N + v
 uniform int u_morph_count;                             // targets with a weight this frame (the rest are skipped)
 uniform int u_morph_target[MAX_ACTIVE_MORPHS];         // which targets
 uniform float u_morph_weight[MAX_ACTIVE_MORPHS];       // at what weight
 
-ivec2 deform_texel(int index, int width, int per_item, int k) {
-    int per_row = width / per_item;
-    return ivec2((index % per_row) * per_item + k, index / per_row);
-}
 
 // Bind-space position, normal and tangent with the targets added: p = b + sum_k w_k dp_k (and n, t alike).
 void morph_vertex(int vertex, inout vec3 position, inout vec3 normal, inout vec3 tangent) {
@@ -16,18 +13,18 @@ void morph_vertex(int vertex, inout vec3 position, inout vec3 normal, inout vec3
     for (int i = 0; i < u_morph_count; ++i) {
         int item = u_morph_target[i] * u_vertex_count + vertex;
         float w = u_morph_weight[i];
-        position += w * texelFetch(t_morphs, deform_texel(item, width, 3, 0), 0).xyz;
-        normal += w * texelFetch(t_morphs, deform_texel(item, width, 3, 1), 0).xyz;
-        tangent += w * texelFetch(t_morphs, deform_texel(item, width, 3, 2), 0).xyz;
+        position += w * texelFetch(t_morphs, table_texel(item, width, 3, 0), 0).xyz;
+        normal += w * texelFetch(t_morphs, table_texel(item, width, 3, 1), 0).xyz;
+        tangent += w * texelFetch(t_morphs, table_texel(item, width, 3, 2), 0).xyz;
     }
 }
 
 // Slot s's matrix (world x inverse bind): three texels, the rows of its affine part.
 mat4 slot_matrix(uint s) {
     int width = textureSize(t_slots, 0).x;
-    vec4 r0 = texelFetch(t_slots, deform_texel(int(s), width, 3, 0), 0);
-    vec4 r1 = texelFetch(t_slots, deform_texel(int(s), width, 3, 1), 0);
-    vec4 r2 = texelFetch(t_slots, deform_texel(int(s), width, 3, 2), 0);
+    vec4 r0 = texelFetch(t_slots, table_texel(int(s), width, 3, 0), 0);
+    vec4 r1 = texelFetch(t_slots, table_texel(int(s), width, 3, 1), 0);
+    vec4 r2 = texelFetch(t_slots, table_texel(int(s), width, 3, 2), 0);
     return transpose(mat4(r0, r1, r2, vec4(0.0, 0.0, 0.0, 1.0)));
 }
 

@@ -4,12 +4,9 @@
 // pixel's view ray with its triangle, with ray differentials for texture filtering.
 #include "frame.glsl"
 #include "surface_point.glsl"
+#include "item_tables.glsl"
 uniform int u_samples;                 // samples per pixel (1 when not multisampled)
 
-ivec2 table_texel(int index, int width, int per_item, int k) {
-    int per_row = width / per_item;
-    return ivec2((index % per_row) * per_item + k, index / per_row);
-}
 
 // The barycentric (u, v) where ray o + t d meets the plane of triangle (p0, p0 + e1, p0 + e2)
 // [Möller & Trumbore 1997], outside the triangle too (an edge pixel's centre may lie past it).
