@@ -42,6 +42,10 @@ MAX_SIZE = 8192
 _ENCODE_MODE = {"linear": 0, "srgb": 1, "data": 2}
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 
+# the techniques a pose drives (params' Technique.moving), each by the region weights it reads: the wrinkles'
+# (0) or the blood flow's (1) of expression_weights
+EXPRESSION_TERMS = {"wrinkles": 0, "blood-flow": 1}
+assert set(EXPRESSION_TERMS) == {t.name for t in TECHNIQUES if t.moving}
 SHADOW_FIT_MARGIN = 0.1  # of the box's diagonal, on each side, when the shadow maps refit to a posed mesh
 # The raster floor (`dermis bench --floor`) swaps these shading passes for a trivial shader. Every
 # other pass keeps its own: they decide what is drawn (ids, cells, shadow depth) or make data that
@@ -415,9 +419,10 @@ class Renderer:
     def _technique_defines(self, params: Params) -> frozenset:
         """The switched-on techniques' defines and the scene's maps'; the expression terms only while the pose
         folds or flushes something (a still face pays nothing for them)."""
-        idle = {"wrinkles": not any(self._expression[0]), "blood-flow": not any(self._expression[1])}
-        return frozenset(t.define for t in TECHNIQUES if params.enabled(t.name) and not idle.get(t.name)) \
-            | self._map_defines
+        def idle(t) -> bool:
+            return t.moving and not any(self._expression[EXPRESSION_TERMS[t.name]])
+
+        return frozenset(t.define for t in TECHNIQUES if params.enabled(t.name) and not idle(t)) | self._map_defines
 
     def _tables_fit(self) -> bool:
         """Whether the visibility buffer can address this mesh: triangle ids stored as floats are
